@@ -1,0 +1,191 @@
+//! Reads `modelDescription/*.xml`, the single source of each FMU's interface, checks it, and
+//! generates `$OUT_DIR/<modelIdentifier>.rs`: the variable table the FMI layer enforces and one typed
+//! value-reference constant per variable (`vr::tau1: RealVr`), named exactly as in the XML.
+
+use std::collections::{BTreeSet, HashSet};
+use std::fmt::Write as _;
+use std::path::Path;
+
+const MODELS: &[&str] = &["SphericalRobot", "HsmcController"];
+
+fn main() {
+    let out_dir = std::env::var("OUT_DIR").expect("OUT_DIR");
+    for model in MODELS {
+        let path = format!("modelDescription/{model}.xml");
+        println!("cargo:rerun-if-changed={path}");
+        let xml = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        let code = generate(model, &xml).unwrap_or_else(|e| panic!("{path}: {e}"));
+        std::fs::write(Path::new(&out_dir).join(format!("{model}.rs")), code).expect("write");
+    }
+    println!("cargo:rerun-if-changed=build.rs");
+}
+
+fn attr<'a>(node: roxmltree::Node<'a, 'a>, name: &str) -> Result<&'a str, String> {
+    node.attribute(name)
+        .ok_or_else(|| format!("<{}> lacks attribute {name}", node.tag_name().name()))
+}
+
+fn float(s: Option<&str>, default: f64) -> Result<f64, String> {
+    match s {
+        None => Ok(default),
+        Some(s) => s.trim().parse::<f64>().map_err(|e| format!("'{s}': {e}")),
+    }
+}
+
+fn lit(x: f64) -> String {
+    if x == f64::INFINITY {
+        "f64::INFINITY".into()
+    } else if x == f64::NEG_INFINITY {
+        "f64::NEG_INFINITY".into()
+    } else {
+        format!("{x:?}_f64")
+    }
+}
+
+fn camel(s: &str) -> String {
+    let mut c = s.chars();
+    match c.next() {
+        Some(f) => f.to_uppercase().collect::<String>() + c.as_str(),
+        None => String::new(),
+    }
+}
+
+fn generate(model: &str, xml: &str) -> Result<String, String> {
+    let doc = roxmltree::Document::parse(xml).map_err(|e| e.to_string())?;
+    let root = doc.root_element();
+    if root.tag_name().name() != "fmiModelDescription" || attr(root, "fmiVersion")? != "2.0" {
+        return Err("not an FMI 2.0 model description".into());
+    }
+    let guid = attr(root, "guid")?;
+    let model_name = attr(root, "modelName")?;
+    let cs = root
+        .children()
+        .find(|n| n.has_tag_name("CoSimulation"))
+        .ok_or("no <CoSimulation>")?;
+    let identifier = attr(cs, "modelIdentifier")?;
+    if identifier != model {
+        return Err(format!("modelIdentifier {identifier} != file name {model}"));
+    }
+    if root.children().any(|n| n.has_tag_name("ModelExchange")) {
+        return Err("this layer exports Co-Simulation only".into());
+    }
+
+    let categories: Vec<&str> = root
+        .descendants()
+        .filter(|n| n.has_tag_name("Category"))
+        .map(|n| attr(n, "name"))
+        .collect::<Result<_, _>>()?;
+    for required in ["logStatusError", "logStatusWarning", "logAll"] {
+        if !categories.contains(&required) {
+            return Err(format!("log category {required} missing"));
+        }
+    }
+
+    let vars: Vec<_> = root
+        .descendants()
+        .filter(|n| n.has_tag_name("ScalarVariable"))
+        .collect();
+    let mut table = String::new();
+    let mut consts = String::new();
+    let mut names = HashSet::new();
+    let mut outputs = BTreeSet::new();
+    for (i, v) in vars.iter().enumerate() {
+        let name = attr(*v, "name")?;
+        let vr: usize = attr(*v, "valueReference")?.parse().map_err(|e| format!("{name}: {e}"))?;
+        if vr != i {
+            return Err(format!("{name}: valueReference {vr}, expected {i} (dense and in order)"));
+        }
+        if !names.insert(name) {
+            return Err(format!("duplicate variable name {name}"));
+        }
+        if !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            || name.starts_with(|c: char| c.is_ascii_digit())
+        {
+            return Err(format!("{name}: not usable as a Rust identifier"));
+        }
+        let causality = v.attribute("causality").unwrap_or("local");
+        let variability = v.attribute("variability").unwrap_or("continuous");
+        let initial = v.attribute("initial");
+        if causality == "output" {
+            outputs.insert(i + 1);
+        }
+        let elem = v
+            .children()
+            .find(|n| n.is_element())
+            .ok_or_else(|| format!("{name}: no type element"))?;
+        let (ty, vr_ty, start) = match elem.tag_name().name() {
+            "Real" => {
+                let start = match elem.attribute("start") {
+                    Some(s) => format!("Start::Real({})", lit(float(Some(s), 0.0)?)),
+                    None => "Start::None".into(),
+                };
+                ("Real", "RealVr", start)
+            }
+            "Integer" => {
+                let start = match elem.attribute("start") {
+                    Some(s) => format!("Start::Integer({})", s.parse::<i32>().map_err(|e| e.to_string())?),
+                    None => "Start::None".into(),
+                };
+                ("Integer", "IntegerVr", start)
+            }
+            "Boolean" => {
+                let start = match elem.attribute("start") {
+                    Some(s) => format!("Start::Boolean({})", s == "true" || s == "1"),
+                    None => "Start::None".into(),
+                };
+                ("Boolean", "BooleanVr", start)
+            }
+            other => return Err(format!("{name}: type {other} not supported by this layer")),
+        };
+        let needs_start = matches!(initial, Some("exact") | Some("approx")) || causality == "input";
+        if needs_start && start == "Start::None" {
+            return Err(format!("{name}: needs a start value"));
+        }
+        let min = float(elem.attribute("min"), f64::NEG_INFINITY)?;
+        let max = float(elem.attribute("max"), f64::INFINITY)?;
+        let initial = match initial {
+            None => "Unspecified".to_string(),
+            Some(s) => camel(s),
+        };
+        writeln!(
+            table,
+            "    Variable {{ name: {name:?}, value_reference: {vr}, var_type: VarType::{ty}, \
+             causality: Causality::{}, variability: Variability::{}, initial: Initial::{initial}, \
+             start: {start}, min: {}, max: {} }},",
+            camel(causality),
+            camel(variability),
+            lit(min),
+            lit(max)
+        )
+        .unwrap();
+        let desc = v.attribute("description").unwrap_or("");
+        writeln!(consts, "    /// `{name}` (value reference {vr}): {desc}").unwrap();
+        writeln!(consts, "    pub const {name}: {vr_ty} = {vr_ty}({vr});").unwrap();
+    }
+
+    let listed: BTreeSet<usize> = root
+        .descendants()
+        .filter(|n| n.has_tag_name("Outputs"))
+        .flat_map(|n| n.children().filter(|c| c.has_tag_name("Unknown")))
+        .map(|u| attr(u, "index").and_then(|s| s.parse().map_err(|e| format!("{e}"))))
+        .collect::<Result<_, _>>()?;
+    if listed != outputs {
+        return Err(format!("ModelStructure/Outputs {listed:?} != outputs {outputs:?}"));
+    }
+
+    let n = vars.len();
+    let cats = categories.iter().map(|c| format!("{c:?}")).collect::<Vec<_>>().join(", ");
+    Ok(format!(
+        "// @generated by build.rs from modelDescription/{model}.xml. Do not edit.\n\
+         use crate::fmi2::description::*;\n\n\
+         /// Value references of {model}, named as in modelDescription/{model}.xml.\n\
+         #[allow(non_upper_case_globals, dead_code, unused_imports)]\n\
+         pub mod vr {{\n    use crate::fmi2::description::{{RealVr, IntegerVr, BooleanVr}};\n{consts}}}\n\n\
+         static VARIABLES: [Variable; {n}] = [\n{table}];\n\n\
+         pub static DESCRIPTION: ModelDescription = ModelDescription {{\n    \
+         model_name: {model_name:?},\n    model_identifier: {identifier:?},\n    guid: {guid:?},\n    \
+         variables: &VARIABLES,\n    log_categories: &[{cats}],\n}};\n\n\
+         /// The model description itself, as shipped in the FMU.\n\
+         pub const XML: &str = include_str!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/modelDescription/{model}.xml\"));\n"
+    ))
+}

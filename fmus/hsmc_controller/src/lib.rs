@@ -1,0 +1,2 @@
+//! HsmcController.fmu: the FMI 2.0 CS C ABI for the attitude controller.
+spherical_hsmc::export_fmi2!(spherical_hsmc::models::HsmcController);

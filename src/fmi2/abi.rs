@@ -1,0 +1,477 @@
+//! The FMI 2.0 Co-Simulation C functions, generic over the model. [`export_fmi2!`] instantiates
+//! them with `#[no_mangle]` in a cdylib. Each one checks its pointers, catches any panic (none
+//! crosses the C ABI) and hands a checked call to [`Instance`].
+
+use super::instance::{allowed, Instance};
+use super::logger::Logger;
+use super::model::Model;
+use super::snapshot::Snapshot;
+use super::types::fmi2Status::*;
+use super::types::*;
+use std::ffi::CStr;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// The instance behind a component pointer, if it is one of this model's.
+///
+/// # Safety
+/// `c` must be NULL or a pointer returned by this library's fmi2Instantiate and not yet freed.
+unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+    if c.is_null() {
+        return None;
+    }
+    let inst = &mut *(c as *mut Instance<M>);
+    inst.magic_ok().then_some(inst)
+}
+
+/// Runs `f` on the instance behind `c`, logging the call (category logAll) and turning a panic
+/// into fmi2Error. A NULL or foreign component yields fmi2Error (no instance, so nothing to log to).
+///
+/// # Safety
+/// As [`instance`].
+pub unsafe fn guarded<M: Model>(
+    c: fmi2Component,
+    func: &'static str,
+    f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
+) -> fmi2Status {
+    let Some(inst) = instance::<M>(c) else {
+        return fmi2Error;
+    };
+    let ptr: *mut Instance<M> = inst;
+    match catch_unwind(AssertUnwindSafe(|| {
+        let inst = &mut *ptr;
+        inst.log.trace(format_args!("{func}"));
+        f(inst)
+    })) {
+        Ok(s) => s,
+        Err(_) => {
+            let inst = &mut *ptr;
+            inst.fail(format_args!("{func}: internal error (a panic was caught); call fmi2Reset or fmi2FreeInstance"))
+        }
+    }
+}
+
+/// A C array as a slice: empty for n = 0 (whatever the pointer), None for NULL with n > 0.
+unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(std::slice::from_raw_parts(p, n))
+    }
+}
+
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(std::slice::from_raw_parts_mut(p, n))
+    }
+}
+
+fn null_array<M: Model>(inst: &mut Instance<M>, func: &str, n: usize) -> fmi2Status {
+    inst.fail(format_args!("{func}: NULL array with nvr = {n}"))
+}
+
+pub fn get_types_platform() -> fmi2String {
+    FMI2_TYPES_PLATFORM.as_ptr() as fmi2String
+}
+
+pub fn get_version() -> fmi2String {
+    FMI2_VERSION.as_ptr() as fmi2String
+}
+
+/// # Safety
+/// Pointers as the FMI 2.0 standard defines them (each may be NULL; strings NUL-terminated).
+pub unsafe fn instantiate<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    _resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        let functions = functions.as_ref();
+        let log = Logger::new(functions, instance_name, M::DESCRIPTION.log_categories, logging_on != 0);
+        const F: &str = "fmi2Instantiate";
+        if functions.is_none() {
+            return std::ptr::null_mut(); // no logger to say why
+        }
+        if instance_name.is_null() || *instance_name == 0 {
+            log.error(format_args!("{F}: instanceName must be a non-empty string"));
+            return std::ptr::null_mut();
+        }
+        if fmu_type != fmi2CoSimulation {
+            log.error(format_args!("{F}: fmuType {fmu_type}: this FMU supports Co-Simulation (1) only"));
+            return std::ptr::null_mut();
+        }
+        if guid.is_null() {
+            log.error(format_args!("{F}: fmuGUID is NULL"));
+            return std::ptr::null_mut();
+        }
+        let given = CStr::from_ptr(guid).to_string_lossy();
+        if given != M::DESCRIPTION.guid {
+            log.error(format_args!(
+                "{F}: fmuGUID {given} does not match {} of {}",
+                M::DESCRIPTION.guid,
+                M::DESCRIPTION.model_identifier
+            ));
+            return std::ptr::null_mut();
+        }
+        log.trace(format_args!("{F}: {} instantiated", M::DESCRIPTION.model_identifier));
+        Box::into_raw(Box::new(Instance::<M>::new(log))) as fmi2Component
+    }));
+    result.unwrap_or(std::ptr::null_mut())
+}
+
+/// # Safety
+/// `c` NULL or a live component of this library.
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    if let Some(inst) = instance::<M>(c) {
+        inst.log.trace(format_args!("fmi2FreeInstance"));
+        let b = Box::from_raw(inst as *mut Instance<M>);
+        // A panic in a model's Drop must not unwind into the master.
+        let _ = catch_unwind(AssertUnwindSafe(move || drop(b)));
+    }
+}
+
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2SetDebugLogging", |inst| {
+        const F: &str = "fmi2SetDebugLogging";
+        if !inst.check(F, allowed::ANY) {
+            return fmi2Error;
+        }
+        let Some(cats) = slice(categories, n) else {
+            return inst.fail(format_args!("{F}: NULL categories with nCategories = {n}"));
+        };
+        if on == 0 || cats.is_empty() {
+            inst.log.set_all(on != 0);
+            return fmi2OK;
+        }
+        let mut mask = 0u64;
+        for &cat in cats {
+            if cat.is_null() {
+                return inst.fail(format_args!("{F}: NULL category name"));
+            }
+            let name = CStr::from_ptr(cat).to_string_lossy();
+            match M::DESCRIPTION.log_category(&name) {
+                Some(i) if i < 64 => mask |= 1 << i,
+                _ => {
+                    return inst.fail(format_args!(
+                        "{F}: unknown log category '{name}' (declared: {:?})",
+                        M::DESCRIPTION.log_categories
+                    ))
+                }
+            }
+        }
+        inst.log.set_only(mask);
+        fmi2OK
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn setup_experiment<M: Model>(
+    c: fmi2Component,
+    tolerance_defined: fmi2Boolean,
+    tolerance: f64,
+    start: f64,
+    stop_defined: fmi2Boolean,
+    stop: f64,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2SetupExperiment", |inst| {
+        inst.setup_experiment(
+            (tolerance_defined != 0).then_some(tolerance),
+            start,
+            (stop_defined != 0).then_some(stop),
+        )
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(c, "fmi2EnterInitializationMode", |i| i.enter_initialization_mode())
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(c, "fmi2ExitInitializationMode", |i| i.exit_initialization_mode())
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(c, "fmi2Terminate", |i| i.terminate())
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(c, "fmi2Reset", |i| i.reset())
+}
+
+macro_rules! getter {
+    ($name:ident, $func:literal, $t:ty, $method:ident) => {
+        /// # Safety
+        /// FMI 2.0 pointer rules: `vr` and `value` hold `nvr` elements.
+        pub unsafe fn $name<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *mut $t) -> fmi2Status {
+            guarded::<M>(c, $func, |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
+                (Some(vr), Some(value)) => inst.$method(vr, value),
+                _ => null_array(inst, $func, nvr),
+            })
+        }
+    };
+}
+macro_rules! setter {
+    ($name:ident, $func:literal, $t:ty, $method:ident) => {
+        /// # Safety
+        /// FMI 2.0 pointer rules: `vr` and `value` hold `nvr` elements.
+        pub unsafe fn $name<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *const $t) -> fmi2Status {
+            guarded::<M>(c, $func, |inst| match (slice(vr, nvr), slice(value, nvr)) {
+                (Some(vr), Some(value)) => inst.$method(vr, value),
+                _ => null_array(inst, $func, nvr),
+            })
+        }
+    };
+}
+getter!(get_real, "fmi2GetReal", f64, get_real);
+getter!(get_integer, "fmi2GetInteger", i32, get_integer);
+getter!(get_boolean, "fmi2GetBoolean", i32, get_boolean);
+setter!(set_real, "fmi2SetReal", f64, set_real);
+setter!(set_integer, "fmi2SetInteger", i32, set_integer);
+setter!(set_boolean, "fmi2SetBoolean", i32, set_boolean);
+
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *mut fmi2String) -> fmi2Status {
+    guarded::<M>(c, "fmi2GetString", |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
+        (Some(vr), Some(_)) => inst.no_strings("fmi2GetString", vr, allowed::GET),
+        _ => null_array(inst, "fmi2GetString", nvr),
+    })
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *const fmi2String) -> fmi2Status {
+    guarded::<M>(c, "fmi2SetString", |inst| match (slice(vr, nvr), slice(value, nvr)) {
+        (Some(vr), Some(_)) => inst.no_strings("fmi2SetString", vr, allowed::SET),
+        _ => null_array(inst, "fmi2SetString", nvr),
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    guarded::<M>(c, "fmi2GetFMUstate", |inst| match (state as *mut *mut Snapshot<M>).as_mut() {
+        Some(slot) => inst.get_fmu_state(slot),
+        None => inst.fail(format_args!("fmi2GetFMUstate: FMUstate is NULL")),
+    })
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    guarded::<M>(c, "fmi2SetFMUstate", |inst| inst.set_fmu_state(state as *mut Snapshot<M>))
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    guarded::<M>(c, "fmi2FreeFMUstate", |inst| match (state as *mut *mut Snapshot<M>).as_mut() {
+        Some(slot) => inst.free_fmu_state(slot),
+        None => inst.fail(format_args!("fmi2FreeFMUstate: FMUstate is NULL")),
+    })
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+    guarded::<M>(c, "fmi2SerializedFMUstateSize", |inst| match size.as_mut() {
+        Some(size) => inst.serialized_size(state as *mut Snapshot<M>, size),
+        None => inst.fail(format_args!("fmi2SerializedFMUstateSize: size is NULL")),
+    })
+}
+/// # Safety
+/// FMI 2.0 pointer rules: `buf` holds `size` bytes.
+pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate, buf: *mut fmi2Byte, size: usize) -> fmi2Status {
+    guarded::<M>(c, "fmi2SerializeFMUstate", |inst| match slice_mut(buf as *mut u8, size) {
+        Some(out) if !buf.is_null() => inst.serialize(state as *mut Snapshot<M>, out),
+        _ => inst.fail(format_args!("fmi2SerializeFMUstate: serializedState is NULL")),
+    })
+}
+/// # Safety
+/// FMI 2.0 pointer rules: `buf` holds `size` bytes.
+pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, buf: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+    guarded::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
+        match (slice(buf as *const u8, size), (state as *mut *mut Snapshot<M>).as_mut()) {
+            (Some(bytes), Some(slot)) if !buf.is_null() => inst.deserialize(bytes, slot),
+            _ => inst.fail(format_args!("fmi2DeSerializeFMUstate: serializedState or FMUstate is NULL")),
+        }
+    })
+}
+
+/// Functions this FMU does not provide (the XML says so): fmi2Error, with the reason.
+///
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn unsupported<M: Model>(c: fmi2Component, func: &'static str, mask: u8, why: &'static str) -> fmi2Status {
+    guarded::<M>(c, func, |inst| {
+        if !inst.check(func, mask) {
+            return fmi2Error;
+        }
+        inst.fail(format_args!("{func} is not supported: {why}"))
+    })
+}
+
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_prior: fmi2Boolean) -> fmi2Status {
+    guarded::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h))
+}
+
+fn no_status<M: Model>(inst: &mut Instance<M>, func: &str, kind: fmi2StatusKind) -> fmi2Status {
+    // FMI 2.0 section 4.2.3: a status the FMU does not provide yields fmi2Discard.
+    inst.log.discard(format_args!(
+        "{func}: status kind {kind} is not available (doStep never returns fmi2Pending)"
+    ));
+    fmi2Discard
+}
+
+macro_rules! status_getter {
+    ($name:ident, $func:literal, $t:ty, |$inst:ident, $kind:ident| $body:expr) => {
+        /// # Safety
+        /// FMI 2.0 pointer rules.
+        pub unsafe fn $name<M: Model>(c: fmi2Component, $kind: fmi2StatusKind, value: *mut $t) -> fmi2Status {
+            guarded::<M>(c, $func, |$inst| {
+                if !$inst.check_status($func) {
+                    return fmi2Error;
+                }
+                let Some(value) = value.as_mut() else {
+                    return $inst.fail(format_args!("{}: value is NULL", $func));
+                };
+                match $body {
+                    Some(v) => {
+                        *value = v;
+                        fmi2OK
+                    }
+                    None => no_status($inst, $func, $kind),
+                }
+            })
+        }
+    };
+}
+status_getter!(get_status, "fmi2GetStatus", fmi2Status, |inst, kind| { let _ = (&inst, kind); None::<fmi2Status> });
+status_getter!(get_real_status, "fmi2GetRealStatus", f64, |inst, kind| (kind == fmi2LastSuccessfulTime).then(|| inst.time()));
+status_getter!(get_integer_status, "fmi2GetIntegerStatus", i32, |inst, kind| { let _ = (&inst, kind); None::<i32> });
+status_getter!(get_boolean_status, "fmi2GetBooleanStatus", i32, |inst, kind| (kind == fmi2Terminated).then_some(fmi2False));
+status_getter!(get_string_status, "fmi2GetStringStatus", fmi2String, |inst, kind| { let _ = (&inst, kind); None::<fmi2String> });
+
+/// Exports the whole FMI 2.0 Co-Simulation function set of a [`Model`](crate::fmi2::Model)
+/// from a cdylib: `spherical_hsmc::export_fmi2!(MyModel);`
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        const _: () = {
+            use $crate::fmi2::abi as a;
+            use $crate::fmi2::instance::allowed;
+            use $crate::fmi2::types::*;
+            type M = $model;
+            const NO_DIRECTIONAL: &str = "providesDirectionalDerivative is false";
+            const NO_DERIVATIVES: &str = "canInterpolateInputs is false and maxOutputDerivativeOrder is 0";
+
+            #[no_mangle]
+            pub extern "C" fn fmi2GetTypesPlatform() -> fmi2String { a::get_types_platform() }
+            #[no_mangle]
+            pub extern "C" fn fmi2GetVersion() -> fmi2String { a::get_version() }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetDebugLogging(c: fmi2Component, on: fmi2Boolean, n: usize, cats: *const fmi2String) -> fmi2Status {
+                a::set_debug_logging::<M>(c, on, n, cats)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String, res: fmi2String,
+                f: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging: fmi2Boolean) -> fmi2Component {
+                a::instantiate::<M>(name, ty, guid, res, f, visible, logging)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) { a::free_instance::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetupExperiment(c: fmi2Component, tol_defined: fmi2Boolean, tol: fmi2Real,
+                start: fmi2Real, stop_defined: fmi2Boolean, stop: fmi2Real) -> fmi2Status {
+                a::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status { a::enter_initialization_mode::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status { a::exit_initialization_mode::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status { a::terminate::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status { a::reset::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Real) -> fmi2Status { a::get_real::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Integer) -> fmi2Status { a::get_integer::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2Boolean) -> fmi2Status { a::get_boolean::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *mut fmi2String) -> fmi2Status { a::get_string::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Real) -> fmi2Status { a::set_real::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Integer) -> fmi2Status { a::set_integer::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2Boolean) -> fmi2Status { a::set_boolean::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, n: usize, v: *const fmi2String) -> fmi2Status { a::set_string::<M>(c, vr, n, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { a::get_fmu_state::<M>(c, s) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status { a::set_fmu_state::<M>(c, s) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status { a::free_fmu_state::<M>(c, s) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, s: fmi2FMUstate, size: *mut usize) -> fmi2Status { a::serialized_fmu_state_size::<M>(c, s, size) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, s: fmi2FMUstate, b: *mut fmi2Byte, size: usize) -> fmi2Status { a::serialize_fmu_state::<M>(c, s, b, size) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, b: *const fmi2Byte, size: usize, s: *mut fmi2FMUstate) -> fmi2Status { a::deserialize_fmu_state::<M>(c, b, size, s) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize,
+                _k: *const fmi2ValueReference, _nk: usize, _dk: *const fmi2Real, _du: *mut fmi2Real) -> fmi2Status {
+                a::unsupported::<M>(c, "fmi2GetDirectionalDerivative", allowed::GET, NO_DIRECTIONAL)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize,
+                _o: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status {
+                a::unsupported::<M>(c, "fmi2SetRealInputDerivatives", allowed::SET, NO_DERIVATIVES)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize,
+                _o: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status {
+                a::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", allowed::OUTPUT_DERIVATIVES, NO_DERIVATIVES)
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status { a::do_step::<M>(c, t, h, no_prior) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+                a::unsupported::<M>(c, "fmi2CancelStep", allowed::NONE, "doStep is synchronous and never returns fmi2Pending")
+            }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status { a::get_status::<M>(c, k, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Real) -> fmi2Status { a::get_real_status::<M>(c, k, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Integer) -> fmi2Status { a::get_integer_status::<M>(c, k, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Boolean) -> fmi2Status { a::get_boolean_status::<M>(c, k, v) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2String) -> fmi2Status { a::get_string_status::<M>(c, k, v) }
+        };
+    };
+}

@@ -1,0 +1,537 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine and every argument check, generic
+//! over the model. Every method logs why it fails through the master's logger; a failure that
+//! returns fmi2Error puts the instance in the error state, as FMI 2.0 section 2.1.3 requires
+//! (from there only get, reset, free, debug logging and the FMU-state functions are allowed).
+
+use super::description::*;
+use super::logger::Logger;
+use super::model::{Failure, Model, Phase};
+use super::snapshot::{Fsm, Snapshot};
+use super::types::fmi2Status::{self, *};
+
+/// Sets of states in which a function may be called (bit masks of [`Fsm`]).
+pub mod allowed {
+    use super::Fsm::*;
+    pub const ANY: u8 = Instantiated as u8 | InitializationMode as u8 | StepComplete as u8
+        | StepFailed as u8 | Terminated as u8 | Error as u8;
+    pub const INSTANTIATED: u8 = Instantiated as u8;
+    pub const INIT_MODE: u8 = InitializationMode as u8;
+    pub const STEP_COMPLETE: u8 = StepComplete as u8;
+    pub const GET: u8 = InitializationMode as u8 | StepComplete as u8 | StepFailed as u8
+        | Terminated as u8 | Error as u8;
+    pub const SET: u8 = Instantiated as u8 | InitializationMode as u8 | StepComplete as u8;
+    pub const TERMINATE: u8 = StepComplete as u8 | StepFailed as u8;
+    pub const STATUS: u8 = StepComplete as u8 | StepFailed as u8 | Terminated as u8;
+    pub const OUTPUT_DERIVATIVES: u8 = StepComplete as u8 | StepFailed as u8 | Terminated as u8 | Error as u8;
+    pub const NONE: u8 = 0;
+}
+
+/// FNV-1a of the GUID: tags an instance so a pointer of another model is refused.
+const fn tag(guid: &str) -> u64 {
+    let b = guid.as_bytes();
+    let mut h: u64 = 0xcbf29ce484222325;
+    let mut i = 0;
+    while i < b.len() {
+        h ^= b[i] as u64;
+        h = h.wrapping_mul(0x100000001b3);
+        i += 1;
+    }
+    h
+}
+
+#[repr(C)]
+pub struct Instance<M: Model> {
+    /// First field, so a component pointer can be checked before anything else is read.
+    magic: u64,
+    pub log: Logger,
+    fsm: Fsm,
+    time: f64,
+    values: Values,
+    /// Inputs or parameters changed since outputs were last calculated.
+    dirty: bool,
+    model: M,
+    /// FMU states handed out by this instance and not yet freed: a pointer not in this list is
+    /// refused rather than dereferenced, and the rest are freed with the instance.
+    states: Vec<*mut Snapshot<M>>,
+}
+
+impl<M: Model> Instance<M> {
+    pub const MAGIC: u64 = tag(M::DESCRIPTION.guid);
+
+    pub fn new(log: Logger) -> Self {
+        Instance {
+            magic: Self::MAGIC,
+            log,
+            fsm: Fsm::Instantiated,
+            time: 0.0,
+            values: Values::from_start(M::DESCRIPTION),
+            dirty: true,
+            model: M::new(),
+            states: Vec::new(),
+        }
+    }
+
+    pub fn magic_ok(&self) -> bool {
+        self.magic == Self::MAGIC
+    }
+
+    pub fn fsm(&self) -> Fsm {
+        self.fsm
+    }
+
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Logs an error, enters the error state and returns fmi2Error.
+    pub fn fail(&mut self, args: std::fmt::Arguments) -> fmi2Status {
+        self.log.error(args);
+        self.fsm = Fsm::Error;
+        fmi2Error
+    }
+
+    /// Is `func` allowed in the current state? If not: log, error state, false.
+    pub fn check(&mut self, func: &str, mask: u8) -> bool {
+        if self.fsm as u8 & mask != 0 {
+            return true;
+        }
+        let state = self.fsm;
+        self.fail(format_args!("{func}: Illegal call sequence ({func} is not allowed in state {state:?})"));
+        false
+    }
+
+    fn apply_failure(&mut self, func: &str, f: Failure) -> fmi2Status {
+        match f {
+            Failure::Discard(msg) => {
+                self.log.discard(format_args!("{func}: {msg}"));
+                fmi2Discard
+            }
+            Failure::Error(msg) => self.fail(format_args!("{func}: {msg}")),
+        }
+    }
+
+    fn phase(&self) -> Phase {
+        match self.fsm {
+            Fsm::Instantiated | Fsm::InitializationMode => Phase::Initialization,
+            _ => Phase::Stepping,
+        }
+    }
+
+    fn refresh(&mut self, func: &str) -> fmi2Status {
+        if self.dirty {
+            let phase = self.phase();
+            if let Err(f) = self.model.calculate(&mut self.values, phase, &self.log) {
+                return self.apply_failure(func, f);
+            }
+            self.dirty = false;
+        }
+        fmi2OK
+    }
+
+    fn lookup(&mut self, func: &str, vr: u32, ty: VarType) -> Result<&'static Variable, fmi2Status> {
+        match M::DESCRIPTION.variable(vr) {
+            None => Err(self.fail(format_args!("{func}: unknown value reference {vr}"))),
+            Some(v) if v.var_type != ty => Err(self.fail(format_args!(
+                "{func}: value reference {vr} ({}) is a {:?} variable, not {ty:?}",
+                v.name, v.var_type
+            ))),
+            Some(v) => Ok(v),
+        }
+    }
+
+    /// The common part of every fmi2GetXXX: state, value references, types, fresh outputs.
+    fn prepare_get(&mut self, func: &str, vrs: &[u32], ty: VarType) -> fmi2Status {
+        if !self.check(func, allowed::GET) {
+            return fmi2Error;
+        }
+        for &vr in vrs {
+            if let Err(s) = self.lookup(func, vr, ty) {
+                return s;
+            }
+        }
+        if self.fsm == Fsm::Error {
+            // Values stay readable for diagnosis; nothing is recalculated in the error state.
+            return fmi2OK;
+        }
+        self.refresh(func)
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
+        let s = self.prepare_get("fmi2GetReal", vrs, VarType::Real);
+        if s == fmi2OK {
+            for (o, &vr) in out.iter_mut().zip(vrs) {
+                *o = self.values.real_at(vr);
+            }
+        }
+        s
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
+        let s = self.prepare_get("fmi2GetInteger", vrs, VarType::Integer);
+        if s == fmi2OK {
+            for (o, &vr) in out.iter_mut().zip(vrs) {
+                *o = self.values.integer_at(vr);
+            }
+        }
+        s
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
+        let s = self.prepare_get("fmi2GetBoolean", vrs, VarType::Boolean);
+        if s == fmi2OK {
+            for (o, &vr) in out.iter_mut().zip(vrs) {
+                *o = self.values.boolean_at(vr) as i32;
+            }
+        }
+        s
+    }
+
+    /// No String variables: any value reference is unknown.
+    pub fn no_strings(&mut self, func: &str, vrs: &[u32], mask: u8) -> fmi2Status {
+        if !self.check(func, mask) {
+            return fmi2Error;
+        }
+        match vrs.first() {
+            None => fmi2OK,
+            Some(vr) => self.fail(format_args!("{func}: unknown value reference {vr} (this FMU has no String variables)")),
+        }
+    }
+
+    /// May this variable be set now?
+    fn check_settable(&mut self, func: &str, v: &Variable) -> fmi2Status {
+        let ok = match self.fsm {
+            Fsm::Instantiated | Fsm::InitializationMode => v.settable_before_init(),
+            Fsm::StepComplete => v.settable_after_init(),
+            _ => false,
+        };
+        if ok {
+            return fmi2OK;
+        }
+        let why = match (v.causality, v.variability) {
+            (Causality::Output, _) => "it is an output",
+            (Causality::CalculatedParameter, _) => "it is a calculated parameter",
+            (Causality::Parameter, Variability::Fixed) => "it is a fixed parameter and the FMU is initialized",
+            _ => "it is not settable in this state",
+        };
+        self.fail(format_args!("{func}: cannot set {} (value reference {}): {why}", v.name, v.value_reference))
+    }
+
+    fn check_range(&mut self, func: &str, v: &Variable, x: f64) -> fmi2Status {
+        if !x.is_finite() {
+            return self.fail(format_args!("{func}: {} = {x} refused: not a finite number", v.name));
+        }
+        if x < v.min || x > v.max {
+            return self.fail(format_args!(
+                "{func}: {} = {x} refused: outside [{}, {}]",
+                v.name, v.min, v.max
+            ));
+        }
+        fmi2OK
+    }
+
+    fn prepare_set(&mut self, func: &str, vrs: &[u32], ty: VarType, value: impl Fn(usize) -> f64) -> fmi2Status {
+        if !self.check(func, allowed::SET) {
+            return fmi2Error;
+        }
+        // Everything is checked before anything is written: a refused call changes no value.
+        for (i, &vr) in vrs.iter().enumerate() {
+            let v = match self.lookup(func, vr, ty) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            let s = self.check_settable(func, v);
+            if s != fmi2OK {
+                return s;
+            }
+            if ty != VarType::Boolean {
+                let s = self.check_range(func, v, value(i));
+                if s != fmi2OK {
+                    return s;
+                }
+            }
+        }
+        if !vrs.is_empty() {
+            self.dirty = true;
+        }
+        fmi2OK
+    }
+
+    pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> fmi2Status {
+        let s = self.prepare_set("fmi2SetReal", vrs, VarType::Real, |i| vals[i]);
+        if s == fmi2OK {
+            for (&vr, &x) in vrs.iter().zip(vals) {
+                self.values.set_real_at(vr, x);
+            }
+        }
+        s
+    }
+
+    pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> fmi2Status {
+        let s = self.prepare_set("fmi2SetInteger", vrs, VarType::Integer, |i| vals[i] as f64);
+        if s == fmi2OK {
+            for (&vr, &x) in vrs.iter().zip(vals) {
+                self.values.set_integer_at(vr, x);
+            }
+        }
+        s
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> fmi2Status {
+        let s = self.prepare_set("fmi2SetBoolean", vrs, VarType::Boolean, |_| 0.0);
+        if s == fmi2OK {
+            for (&vr, &x) in vrs.iter().zip(vals) {
+                self.values.set_boolean_at(vr, x != 0);
+            }
+        }
+        s
+    }
+
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> fmi2Status {
+        const F: &str = "fmi2SetupExperiment";
+        if !self.check(F, allowed::INSTANTIATED) {
+            return fmi2Error;
+        }
+        if !start.is_finite() {
+            return self.fail(format_args!("{F}: startTime {start} is not finite"));
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return self.fail(format_args!("{F}: stopTime {stop} must be finite and >= startTime {start}"));
+            }
+        }
+        if let Some(tol) = tolerance {
+            if !(tol.is_finite() && tol > 0.0) {
+                return self.fail(format_args!("{F}: tolerance {tol} must be finite and positive"));
+            }
+        }
+        self.time = start;
+        fmi2OK
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> fmi2Status {
+        if !self.check("fmi2EnterInitializationMode", allowed::INSTANTIATED) {
+            return fmi2Error;
+        }
+        self.fsm = Fsm::InitializationMode;
+        self.dirty = true;
+        fmi2OK
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> fmi2Status {
+        const F: &str = "fmi2ExitInitializationMode";
+        if !self.check(F, allowed::INIT_MODE) {
+            return fmi2Error;
+        }
+        let result = self
+            .model
+            .check_parameters(&self.values)
+            .and_then(|_| self.model.exit_initialization(&mut self.values, &self.log));
+        if let Err(f) = result {
+            let f = match f {
+                Failure::Discard(m) | Failure::Error(m) => Failure::Error(m),
+            };
+            return self.apply_failure(F, f);
+        }
+        self.fsm = Fsm::StepComplete;
+        self.dirty = true;
+        self.refresh(F)
+    }
+
+    pub fn terminate(&mut self) -> fmi2Status {
+        if !self.check("fmi2Terminate", allowed::TERMINATE) {
+            return fmi2Error;
+        }
+        self.fsm = Fsm::Terminated;
+        fmi2OK
+    }
+
+    /// Back to the state after fmi2Instantiate: start values, time 0. Debug logging settings and
+    /// FMU states handed out stay as they are.
+    pub fn reset(&mut self) -> fmi2Status {
+        if !self.check("fmi2Reset", allowed::ANY) {
+            return fmi2Error;
+        }
+        self.values.reset_to_start(M::DESCRIPTION);
+        self.model = M::new();
+        self.time = 0.0;
+        self.dirty = true;
+        self.fsm = Fsm::Instantiated;
+        fmi2OK
+    }
+
+    pub fn do_step(&mut self, t: f64, h: f64) -> fmi2Status {
+        const F: &str = "fmi2DoStep";
+        if !self.check(F, allowed::STEP_COMPLETE) {
+            return fmi2Error;
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return self.fail(format_args!("{F}: communicationStepSize {h} must be finite and positive"));
+        }
+        if !t.is_finite() || (t - self.time).abs() > 1e-9 * self.time.abs().max(1.0) {
+            let now = self.time;
+            return self.fail(format_args!(
+                "{F}: currentCommunicationPoint {t} is not the FMU's time {now}"
+            ));
+        }
+        let s = self.refresh(F);
+        if s != fmi2OK {
+            return s;
+        }
+        match self.model.do_step(&mut self.values, t, h, &self.log) {
+            Ok(()) => {
+                self.time = t + h;
+                self.dirty = true;
+                fmi2OK
+            }
+            Err(f) => {
+                let s = self.apply_failure(F, f);
+                if s == fmi2Discard {
+                    self.fsm = Fsm::StepFailed;
+                }
+                s
+            }
+        }
+    }
+
+    // ---- FMU states -------------------------------------------------------------------------
+
+    fn snapshot(&self) -> Snapshot<M> {
+        Snapshot { fsm: self.fsm, time: self.time, dirty: self.dirty, values: self.values.clone(), model: self.model.clone() }
+    }
+
+    fn owns(&self, p: *mut Snapshot<M>) -> bool {
+        !p.is_null() && self.states.contains(&p)
+    }
+
+    /// fmi2GetFMUstate: `*slot` is NULL (allocate) or a state of this instance (overwrite).
+    pub fn get_fmu_state(&mut self, slot: &mut *mut Snapshot<M>) -> fmi2Status {
+        const F: &str = "fmi2GetFMUstate";
+        if !self.check(F, allowed::ANY) {
+            return fmi2Error;
+        }
+        let snap = self.snapshot();
+        if slot.is_null() {
+            let p = Box::into_raw(Box::new(snap));
+            self.states.push(p);
+            *slot = p;
+        } else if self.owns(*slot) {
+            // SAFETY: p is a live Box this instance allocated and has not freed.
+            unsafe { **slot = snap };
+        } else {
+            return self.fail(format_args!("{F}: *FMUstate is neither NULL nor a state of this instance"));
+        }
+        fmi2OK
+    }
+
+    pub fn set_fmu_state(&mut self, p: *mut Snapshot<M>) -> fmi2Status {
+        const F: &str = "fmi2SetFMUstate";
+        if !self.check(F, allowed::ANY) {
+            return fmi2Error;
+        }
+        if !self.owns(p) {
+            return self.fail(format_args!("{F}: not a state of this instance (NULL, freed or foreign)"));
+        }
+        // SAFETY: owned, live.
+        let snap = unsafe { &*p };
+        self.fsm = snap.fsm;
+        self.time = snap.time;
+        self.dirty = snap.dirty;
+        self.values.clone_from(&snap.values);
+        self.model = snap.model.clone();
+        fmi2OK
+    }
+
+    pub fn free_fmu_state(&mut self, slot: &mut *mut Snapshot<M>) -> fmi2Status {
+        const F: &str = "fmi2FreeFMUstate";
+        if !self.check(F, allowed::ANY) {
+            return fmi2Error;
+        }
+        if slot.is_null() {
+            return fmi2OK;
+        }
+        let Some(i) = self.states.iter().position(|q| *q == *slot) else {
+            return self.fail(format_args!("{F}: not a state of this instance (already freed or foreign)"));
+        };
+        let p = self.states.swap_remove(i);
+        // SAFETY: allocated by Box::into_raw in get/deserialize, removed from the list once.
+        drop(unsafe { Box::from_raw(p) });
+        *slot = std::ptr::null_mut();
+        fmi2OK
+    }
+
+    fn encode(&mut self, func: &str, p: *mut Snapshot<M>) -> Result<Vec<u8>, fmi2Status> {
+        if !self.check(func, allowed::ANY) {
+            return Err(fmi2Error);
+        }
+        if !self.owns(p) {
+            return Err(self.fail(format_args!("{func}: not a state of this instance")));
+        }
+        // SAFETY: owned, live.
+        unsafe { &*p }.encode().map_err(|e| self.fail(format_args!("{func}: {e}")))
+    }
+
+    pub fn serialized_size(&mut self, p: *mut Snapshot<M>, size: &mut usize) -> fmi2Status {
+        match self.encode("fmi2SerializedFMUstateSize", p) {
+            Ok(bytes) => {
+                *size = bytes.len();
+                fmi2OK
+            }
+            Err(s) => s,
+        }
+    }
+
+    pub fn serialize(&mut self, p: *mut Snapshot<M>, out: &mut [u8]) -> fmi2Status {
+        const F: &str = "fmi2SerializeFMUstate";
+        match self.encode(F, p) {
+            Ok(bytes) if bytes.len() <= out.len() => {
+                out[..bytes.len()].copy_from_slice(&bytes);
+                fmi2OK
+            }
+            Ok(bytes) => self.fail(format_args!(
+                "{F}: buffer of {} bytes, the state needs {} (ask fmi2SerializedFMUstateSize)",
+                out.len(),
+                bytes.len()
+            )),
+            Err(s) => s,
+        }
+    }
+
+    pub fn deserialize(&mut self, buf: &[u8], slot: &mut *mut Snapshot<M>) -> fmi2Status {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        if !self.check(F, allowed::ANY) {
+            return fmi2Error;
+        }
+        if !slot.is_null() && !self.owns(*slot) {
+            return self.fail(format_args!("{F}: *FMUstate is neither NULL nor a state of this instance"));
+        }
+        let snap = match Snapshot::<M>::decode(buf) {
+            Ok(s) => s,
+            Err(e) => return self.fail(format_args!("{F}: {e}")),
+        };
+        if slot.is_null() {
+            let p = Box::into_raw(Box::new(snap));
+            self.states.push(p);
+            *slot = p;
+        } else {
+            // SAFETY: owned, live.
+            unsafe { **slot = snap };
+        }
+        fmi2OK
+    }
+
+    // ---- status -----------------------------------------------------------------------------
+
+    pub fn check_status(&mut self, func: &str) -> bool {
+        self.check(func, allowed::STATUS)
+    }
+}
+
+impl<M: Model> Drop for Instance<M> {
+    fn drop(&mut self) {
+        for p in self.states.drain(..) {
+            // SAFETY: every pointer in the list is a live Box of this instance.
+            drop(unsafe { Box::from_raw(p) });
+        }
+        self.magic = 0;
+    }
+}

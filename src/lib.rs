@@ -1,0 +1,13 @@
+//! FMI 2.0 Co-Simulation FMUs of the spherical underwater exploring robot of Liu (2020) and of its
+//! hierarchical sliding-mode attitude controller.
+//!
+//! - [`fmi2`]: the generic FMI 2.0 CS export layer (state machine, checks, logging, FMU states).
+//! - [`plant`]: eq. (28). [`hsmc`]: eqs. (31), (35), (43), (50), (52), (57).
+//! - [`models`]: the two FMU models, over the variable tables generated from `modelDescription/`.
+//! - [`closed_loop`]: the plant and the controller wired in Rust, as the reference for tests.
+
+pub mod closed_loop;
+pub mod fmi2;
+pub mod hsmc;
+pub mod models;
+pub mod plant;

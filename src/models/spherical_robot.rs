@@ -1,0 +1,125 @@
+//! SphericalRobot: the plant of eq. (28) behind the FMI layer. Variables: modelDescription/SphericalRobot.xml.
+
+use crate::fmi2::{Failure, Logger, Model, ModelDescription, ModelResult, Phase, Values};
+use crate::plant::{euler_rates, Gains, Inputs, SleeveModel, State, MAX_SUBSTEPS};
+use serde::{Deserialize, Serialize};
+
+/// Generated from modelDescription/SphericalRobot.xml.
+pub mod md {
+    include!(concat!(env!("OUT_DIR"), "/SphericalRobot.rs"));
+}
+use md::vr;
+
+/// Below this |cos(theta)| the Euler angles phi, psi and their rates are undefined.
+const GIMBAL_LOCK: f64 = 1e-10;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct SphericalRobot {
+    state: State,
+    gains: Gains,
+    /// Number of RK4 substeps the last doStep took (for benchmarks and diagnostics).
+    pub last_substeps: u64,
+}
+
+impl SphericalRobot {
+    fn gains(v: &Values) -> Gains {
+        let sleeve = if v[vr::sleeve_model] == 1 { SleeveModel::TorqueBalance } else { SleeveModel::Published };
+        Gains::from_inertias(v[vr::I1x], v[vr::I1y], v[vr::I2x], v[vr::I2y], v[vr::I3x], sleeve)
+    }
+
+    fn initial_state(v: &Values) -> State {
+        State::new([v[vr::phi0], v[vr::theta0], v[vr::psi0]], [v[vr::p0], v[vr::q0], v[vr::r0]], v[vr::omega_sleeve0], v[vr::alpha0])
+    }
+
+    fn inputs(v: &Values) -> Inputs {
+        Inputs { tau1: v[vr::tau1], tau2: v[vr::tau2], d: [v[vr::d1], v[vr::d2], v[vr::d3]] }
+    }
+
+    fn write_outputs(&self, v: &mut Values) {
+        let [phi, theta, psi] = self.state.euler;
+        let [p, q, r] = self.state.omega;
+        let rates = euler_rates(phi, theta, p, q, r); // eq. (5)
+        v[vr::phi] = phi;
+        v[vr::theta] = theta;
+        v[vr::psi] = psi;
+        v[vr::p] = p;
+        v[vr::q] = q;
+        v[vr::r] = r;
+        v[vr::omega_sleeve] = self.state.z7;
+        v[vr::alpha] = self.state.alpha;
+        v[vr::phi_dot] = rates[0];
+        v[vr::theta_dot] = rates[1];
+        v[vr::psi_dot] = rates[2];
+        v[vr::k1] = self.gains.k1;
+        v[vr::k2] = self.gains.k2;
+        v[vr::k4] = self.gains.k4;
+    }
+}
+
+impl Model for SphericalRobot {
+    const DESCRIPTION: &'static ModelDescription = &md::DESCRIPTION;
+
+    fn new() -> Self {
+        let v = Values::from_start(&md::DESCRIPTION);
+        SphericalRobot { state: Self::initial_state(&v), gains: Self::gains(&v), last_substeps: 0 }
+    }
+
+    fn check_parameters(&self, v: &Values) -> ModelResult {
+        if !(v[vr::I2x] + v[vr::I3x] > 0.0) {
+            return Err(Failure::Error(format!(
+                "I2x + I3x = {} must be positive (k4 = 1/(I2x + I3x), eq. 26)",
+                v[vr::I2x] + v[vr::I3x]
+            )));
+        }
+        if v[vr::theta0].cos().abs() < GIMBAL_LOCK {
+            return Err(Failure::Error(format!("theta0 = {} is at the Euler singularity", v[vr::theta0])));
+        }
+        Ok(())
+    }
+
+    fn calculate(&mut self, v: &mut Values, phase: Phase, _log: &Logger) -> ModelResult {
+        if phase == Phase::Initialization {
+            self.check_parameters(v)?;
+            self.gains = Self::gains(v);
+            self.state = Self::initial_state(v);
+        }
+        self.write_outputs(v);
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self, v: &mut Values, _log: &Logger) -> ModelResult {
+        self.gains = Self::gains(v);
+        self.state = Self::initial_state(v);
+        Ok(())
+    }
+
+    fn do_step(&mut self, v: &mut Values, _time: f64, h: f64, log: &Logger) -> ModelResult {
+        let u = Self::inputs(v);
+        let n = self.state.substeps(&u, &self.gains, h);
+        if n > MAX_SUBSTEPS {
+            return Err(Failure::Discard(format!(
+                "a step of {h} s at these rates and torques needs more than {MAX_SUBSTEPS} substeps; use shorter steps"
+            )));
+        }
+        let next = self.state.advance(&u, &self.gains, h, n);
+        if !next.is_finite() {
+            return Err(Failure::Discard(format!(
+                "the state would become non-finite within this step (tau1 = {}, tau2 = {})",
+                u.tau1, u.tau2
+            )));
+        }
+        if next.euler[1].cos().abs() < GIMBAL_LOCK {
+            return Err(Failure::Discard(format!(
+                "theta = {} reaches the Euler singularity: phi, psi and their rates are undefined there",
+                next.euler[1]
+            )));
+        }
+        if n > 1 {
+            log.event(format_args!("doStep h = {h}: {n} substeps"));
+        }
+        self.state = next;
+        self.last_substeps = n;
+        self.write_outputs(v);
+        Ok(())
+    }
+}

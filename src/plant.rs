@@ -1,0 +1,240 @@
+//! The plant: attitude dynamics of the spherical underwater robot, eq. (28) of Liu (2020).
+//!
+//! State z = [phi, theta, psi, p, q, r, z7, alpha] (eqs. 1, 3, 7, 8). [`eq28`] is the equation as
+//! printed, in Euler angles. The FMU integrates the same equations with the attitude held as a unit
+//! quaternion ([`State`]), which has no singularity at theta = +-pi/2, and recovers continuous
+//! (unwrapped) Euler angles from it; the two agree to integration accuracy (tests/plant.rs).
+
+use nalgebra::{Quaternion, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{PI, TAU};
+
+/// Which sleeve equation closes the model (findings.md, erratum 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SleeveModel {
+    /// Eq. (28) as published: z7' = -2 k4 tau1, alpha' = z4 + z7.
+    Published,
+    /// Torque balance between shell and sleeve: alpha'' = -(k1 + k4) tau1, i.e. with
+    /// alpha' = z4 + z7 (eq. 7) kept, z7' = -(2 k1 + k4) tau1.
+    TorqueBalance,
+}
+
+/// The gains of eq. (26).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Gains {
+    pub k1: f64,
+    /// k3 = k2 (eq. 26).
+    pub k2: f64,
+    pub k4: f64,
+    pub sleeve: SleeveModel,
+}
+
+impl Gains {
+    /// Eq. (26) from the inertias; I1z = I1y (eqs. 15, 20) and I2z = I2y (eq. 17).
+    pub fn from_inertias(i1x: f64, i1y: f64, i2x: f64, i2y: f64, i3x: f64, sleeve: SleeveModel) -> Self {
+        Gains {
+            k1: 1.0 / i1x,         // eq. (26)
+            k2: 1.0 / (i1y + i2y), // eq. (26), k3 = k2
+            k4: 1.0 / (i2x + i3x), // eq. (26)
+            sleeve,
+        }
+    }
+
+    /// z7' for a long-axis torque tau1: eq. (28) line 7, or the torque-balance alternative.
+    pub fn sleeve_accel(&self, tau1: f64) -> f64 {
+        match self.sleeve {
+            SleeveModel::Published => -2.0 * self.k4 * tau1, // eq. (28): z7' = -2 k4 tau1
+            SleeveModel::TorqueBalance => -(2.0 * self.k1 + self.k4) * tau1,
+        }
+    }
+}
+
+/// The plant's inputs, held over a communication step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Inputs {
+    pub tau1: f64,
+    pub tau2: f64,
+    /// Disturbance accelerations d1, d2, d3 of eq. (31), added to phi'', theta'', psi''.
+    pub d: [f64; 3],
+}
+
+/// Eq. (5): Euler rates from body rates.
+pub fn euler_rates(phi: f64, theta: f64, p: f64, q: f64, r: f64) -> [f64; 3] {
+    let (st, ct) = theta.sin_cos();
+    euler_rates_sc(phi, st, ct, p, q, r)
+}
+
+/// Eq. (5) with sin(theta) and cos(theta) given (a caller may pass a regularized cos(theta)).
+pub fn euler_rates_sc(phi: f64, st: f64, ct: f64, p: f64, q: f64, r: f64) -> [f64; 3] {
+    let (sf, cf) = phi.sin_cos();
+    [
+        p + (q * sf + r * cf) * st / ct, // eq. (5)
+        q * cf - r * sf,                 // eq. (5)
+        (q * sf + r * cf) / ct,          // eq. (5)
+    ]
+}
+
+/// The body-rate derivative that adds `d` to (phi'', theta'', psi''): the inverse of eq. (5)
+/// applied to d, w = [d1 - d3 sin(theta), d2 cos(phi) + d3 sin(phi) cos(theta),
+/// -d2 sin(phi) + d3 cos(phi) cos(theta)]. (Eq. (5) differentiated with p, q, r held gives
+/// eta'' = T(eta) w + ..., and T(eta)^-1 is this regular map.)
+pub fn disturbance_rates(phi: f64, theta: f64, d: &[f64; 3]) -> [f64; 3] {
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    [d[0] - d[2] * st, d[1] * cf + d[2] * sf * ct, -d[1] * sf + d[2] * cf * ct]
+}
+
+/// Eq. (28) as printed (with the disturbances of eq. 31 mapped to the body rates): the
+/// derivative of z = [phi, theta, psi, p, q, r, z7, alpha]. Singular at cos(theta) = 0.
+pub fn eq28(z: &[f64; 8], u: &Inputs, k: &Gains) -> [f64; 8] {
+    let [phi, theta, _psi, p, q, r, z7, alpha] = *z;
+    let e = euler_rates(phi, theta, p, q, r);
+    let w = disturbance_rates(phi, theta, &u.d);
+    [
+        e[0],                                    // eq. (28): z1' = z4 + z5 sin z1 tan z2 + z6 cos z1 tan z2
+        e[1],                                    // eq. (28): z2' = z5 cos z1 - z6 sin z1
+        e[2],                                    // eq. (28): z3' = z5 sin z1 / cos z2 + z6 cos z1 / cos z2
+        k.k1 * u.tau1 + w[0],                    // eq. (28): z4' = k1 tau1
+        k.k2 * u.tau2 * alpha.cos() + w[1],      // eq. (28): z5' = k2 tau2 cos z8
+        k.k2 * u.tau2 * alpha.sin() + w[2],      // eq. (28): z6' = k3 tau2 sin z8, k3 = k2
+        k.sleeve_accel(u.tau1),                  // eq. (28): z7' = -2 k4 tau1
+        p + z7,                                  // eq. (28): z8' = z4 + z7
+    ]
+}
+
+/// The plant state with the attitude as a unit quaternion (body to world, ZYX Euler convention:
+/// q = qz(psi) qy(theta) qx(phi)), plus the continuous Euler angles last recovered from it.
+/// Plain arrays, so the serialized FMU state does not depend on a library's representation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    /// Quaternion [w, x, y, z].
+    pub quat: [f64; 4],
+    /// Body rates [p, q, r] (z4, z5, z6).
+    pub omega: [f64; 3],
+    pub z7: f64,
+    pub alpha: f64,
+    /// Continuous Euler angles [phi, theta, psi] (z1, z2, z3).
+    pub euler: [f64; 3],
+}
+
+/// How finely one communication step is cut: no substep turns the body or the sleeve by more
+/// than this many radians (the RK4 local error then stays far below 1e-9).
+pub const MAX_TURN_PER_SUBSTEP: f64 = 0.01;
+/// A step needing more substeps than this is refused (fmi2Discard) rather than run for minutes.
+pub const MAX_SUBSTEPS: u64 = 1_000_000;
+
+#[derive(Clone, Copy)]
+struct Deriv {
+    quat: Quaternion<f64>,
+    omega: Vector3<f64>,
+    z7: f64,
+    alpha: f64,
+}
+
+impl State {
+    pub fn new(euler: [f64; 3], omega: [f64; 3], z7: f64, alpha: f64) -> Self {
+        let q = UnitQuaternion::from_euler_angles(euler[0], euler[1], euler[2]);
+        State { quat: [q.w, q.i, q.j, q.k], omega, z7, alpha, euler }
+    }
+
+    /// As eq. (28)'s z vector.
+    pub fn z(&self) -> [f64; 8] {
+        let [phi, theta, psi] = self.euler;
+        let [p, q, r] = self.omega;
+        [phi, theta, psi, p, q, r, self.z7, self.alpha]
+    }
+
+    pub fn is_finite(&self) -> bool {
+        self.z().iter().chain(self.quat.iter()).all(|x| x.is_finite())
+    }
+
+    /// Substeps for a step of length h: enough that no substep turns more than
+    /// [`MAX_TURN_PER_SUBSTEP`], bounding the rates over the step by their present value plus
+    /// the held accelerations.
+    pub fn substeps(&self, u: &Inputs, k: &Gains, h: f64) -> u64 {
+        let accel = (k.k1 + k.k2 + k.sleeve_accel(1.0).abs()) * (u.tau1.abs() + u.tau2.abs())
+            + u.d.iter().map(|d| d.abs()).sum::<f64>() * 2.0;
+        let [p, q, r] = self.omega;
+        let rate = (p * p + q * q + r * r).sqrt() + self.z7.abs() + p.abs() + accel * h;
+        let n = (rate * h / MAX_TURN_PER_SUBSTEP).ceil();
+        if n.is_nan() {
+            u64::MAX
+        } else {
+            (n as u64).max(1)
+        }
+    }
+
+    fn deriv(quat: &Quaternion<f64>, omega: &Vector3<f64>, z7: f64, alpha: f64, u: &Inputs, k: &Gains) -> Deriv {
+        // Kinematics: q' = q (x) (0, omega) / 2, the singularity-free form of eq. (5).
+        let qdot = quat * Quaternion::new(0.0, omega.x, omega.y, omega.z) * 0.5;
+        let w = if u.d == [0.0; 3] {
+            [0.0; 3]
+        } else {
+            // sin/cos of phi and theta from the quaternion (no unwrapping needed here).
+            let (phi, theta, _) = UnitQuaternion::new_unchecked(*quat).euler_angles();
+            disturbance_rates(phi, theta, &u.d)
+        };
+        let (sa, ca) = alpha.sin_cos();
+        Deriv {
+            quat: qdot,
+            omega: Vector3::new(
+                k.k1 * u.tau1 + w[0],      // eq. (28): z4' = k1 tau1
+                k.k2 * u.tau2 * ca + w[1], // eq. (28): z5' = k2 tau2 cos z8
+                k.k2 * u.tau2 * sa + w[2], // eq. (28): z6' = k3 tau2 sin z8
+            ),
+            z7: k.sleeve_accel(u.tau1),    // eq. (28): z7' = -2 k4 tau1
+            alpha: omega.x + z7,           // eq. (28): z8' = z4 + z7
+        }
+    }
+
+    /// One classic RK4 step of eq. (28) in quaternion form, inputs held.
+    pub fn rk4(&self, u: &Inputs, k: &Gains, h: f64) -> State {
+        let q0 = Quaternion::new(self.quat[0], self.quat[1], self.quat[2], self.quat[3]);
+        let w0 = Vector3::from(self.omega);
+        let (z0, a0) = (self.z7, self.alpha);
+        let k1 = Self::deriv(&q0, &w0, z0, a0, u, k);
+        let at = |d: &Deriv, s: f64| (q0 + d.quat * s, w0 + d.omega * s, z0 + d.z7 * s, a0 + d.alpha * s);
+        let (q, w, z, a) = at(&k1, h / 2.0);
+        let k2 = Self::deriv(&q, &w, z, a, u, k);
+        let (q, w, z, a) = at(&k2, h / 2.0);
+        let k3 = Self::deriv(&q, &w, z, a, u, k);
+        let (q, w, z, a) = at(&k3, h);
+        let k4 = Self::deriv(&q, &w, z, a, u, k);
+        let s = h / 6.0;
+        let quat = (q0 + (k1.quat + k2.quat * 2.0 + k3.quat * 2.0 + k4.quat) * s).normalize();
+        let omega = w0 + (k1.omega + k2.omega * 2.0 + k3.omega * 2.0 + k4.omega) * s;
+        State {
+            quat: [quat.w, quat.i, quat.j, quat.k],
+            omega: omega.into(),
+            z7: z0 + (k1.z7 + 2.0 * k2.z7 + 2.0 * k3.z7 + k4.z7) * s,
+            alpha: a0 + (k1.alpha + 2.0 * k2.alpha + 2.0 * k3.alpha + k4.alpha) * s,
+            euler: continuous_euler(&quat, &self.euler),
+        }
+    }
+
+    /// Advances by h in `n` equal RK4 substeps.
+    pub fn advance(&self, u: &Inputs, k: &Gains, h: f64, n: u64) -> State {
+        let hs = h / n as f64;
+        let mut s = *self;
+        for _ in 0..n {
+            s = s.rk4(u, k, hs);
+        }
+        s
+    }
+}
+
+/// The Euler angles of `quat` nearest to `prev` among the equivalent triples
+/// (phi, theta, psi) and (phi + pi, pi - theta, psi + pi), each shifted by whole turns: the
+/// continuous angles eq. (28) integrates.
+pub fn continuous_euler(quat: &Quaternion<f64>, prev: &[f64; 3]) -> [f64; 3] {
+    let (phi, theta, psi) = UnitQuaternion::new_unchecked(*quat).euler_angles();
+    let near = |x: f64, to: f64| x + TAU * ((to - x) / TAU).round();
+    let a = [near(phi, prev[0]), near(theta, prev[1]), near(psi, prev[2])];
+    let b = [near(phi + PI, prev[0]), near(PI - theta, prev[1]), near(psi + PI, prev[2])];
+    let dist = |c: &[f64; 3]| (0..3).map(|i| (c[i] - prev[i]).abs()).sum::<f64>();
+    if dist(&b) < dist(&a) {
+        b
+    } else {
+        a
+    }
+}
