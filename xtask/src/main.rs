@@ -1,1 +1,102 @@
-fn main() {}
+//! `cargo xtask`: builds the FMUs, packs them, runs the test suites and the paper's study.
+//!
+//! - `dist`:  release build of both cdylibs; writes target/fmu/<Model>.fmu.
+//! - `test`:  cargo tests, dist, the Rust reference runs, then the pytest suite in a venv with
+//!            pinned packages (fmpy round trips).
+//! - `study`: dist, then the paper's scenario through fmpy for every law; writes target/study/.
+
+mod fmu;
+mod python;
+mod reference;
+
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "Build, pack, test and study the SphericalRobot and HsmcController FMUs")]
+struct Cli {
+    #[command(subcommand)]
+    command: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Release build of both FMUs: target/fmu/SphericalRobot.fmu, target/fmu/HsmcController.fmu.
+    Dist,
+    /// Everything: cargo tests, dist, reference runs, pytest round trips through fmpy.
+    Test {
+        /// Extra arguments for pytest (e.g. -k closed_loop).
+        #[arg(trailing_var_arg = true)]
+        pytest_args: Vec<String>,
+    },
+    /// The paper's scenario through fmpy for every law: target/study/report.md and plots.
+    Study,
+}
+
+/// The workspace root (the parent of xtask/).
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().expect("workspace root").to_path_buf()
+}
+
+pub fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root().join("target"))
+}
+
+/// Runs a command, failing with its name if it does not succeed.
+pub fn run(cmd: &mut Command) -> Result<(), String> {
+    eprintln!("xtask: {:?}", cmd);
+    let status = cmd.status().map_err(|e| format!("{:?}: {e}", cmd.get_program()))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{:?} failed ({status})", cmd.get_program()))
+    }
+}
+
+pub fn cargo() -> Command {
+    let mut c = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+    c.current_dir(root());
+    c
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Cmd::Dist => fmu::dist().map(|_| ()),
+        Cmd::Test { pytest_args } => test(&pytest_args),
+        Cmd::Study => study(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn test(pytest_args: &[String]) -> Result<(), String> {
+    run(cargo().args(["test", "--workspace", "--all-targets"]))?;
+    let fmus = fmu::dist()?;
+    let refs = reference::write_all(&target_dir().join("reference"))?;
+    let py = python::venv()?;
+    let mut cmd = Command::new(&py);
+    cmd.current_dir(root())
+        .args(["-m", "pytest", "tests/python", "-q", "-p", "no:cacheprovider"])
+        .args(pytest_args)
+        .env("FMU_DIR", &fmus)
+        .env("REFERENCE_DIR", &refs);
+    run(&mut cmd)
+}
+
+fn study() -> Result<(), String> {
+    let fmus = fmu::dist()?;
+    let py = python::venv()?;
+    let out = target_dir().join("study");
+    let mut cmd = Command::new(&py);
+    cmd.current_dir(root()).arg("study/study.py").arg("--fmu-dir").arg(&fmus).arg("--out").arg(&out);
+    run(&mut cmd)?;
+    eprintln!("xtask: study written to {}", out.join("report.md").display());
+    Ok(())
+}
