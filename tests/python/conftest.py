@@ -1,0 +1,38 @@
+"""Shared fixtures for the fmpy round trips. `cargo xtask test` sets FMU_DIR (the packed FMUs)
+and REFERENCE_DIR (the Rust closed-loop runs); both default to the folders under target/."""
+import os
+import pathlib
+
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "python"))
+
+
+def _dir(var, default):
+    d = pathlib.Path(os.environ.get(var, ROOT / "target" / default))
+    if not d.is_dir():
+        pytest.exit(f"{d} does not exist: run `cargo xtask test` (or `cargo xtask dist`) first", 2)
+    return d
+
+
+@pytest.fixture(scope="session")
+def fmu_dir():
+    return _dir("FMU_DIR", "fmu")
+
+
+@pytest.fixture(scope="session")
+def plant_fmu(fmu_dir):
+    return str(fmu_dir / "SphericalRobot.fmu")
+
+
+@pytest.fixture(scope="session")
+def controller_fmu(fmu_dir):
+    return str(fmu_dir / "HsmcController.fmu")
+
+
+@pytest.fixture(scope="session")
+def reference_dir():
+    return _dir("REFERENCE_DIR", "reference")
