@@ -77,8 +77,9 @@ fn main() -> ExitCode {
 }
 
 fn test(pytest_args: &[String]) -> Result<(), String> {
-    run(cargo().args(["test", "--workspace", "--all-targets"]))?;
+    // The FMUs first: the Rust C-ABI tests load the packed FMUs from FMU_DIR.
     let fmus = fmu::dist()?;
+    run(cargo().args(["test", "--workspace", "--all-targets"]).env("FMU_DIR", &fmus))?;
     let refs = reference::write_all(&target_dir().join("reference"))?;
     let py = python::venv()?;
     let mut cmd = Command::new(&py);
