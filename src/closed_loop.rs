@@ -3,26 +3,15 @@
 //! co-simulation master runs it: at each communication point the controller reads the plant's
 //! outputs, the plant takes the controller's torques, then both step by h.
 
-use crate::hsmc::{law, Measurement, Params};
-use crate::plant::{euler_rates, Gains, Inputs, State};
+use crate::hsmc::{law, Measurement, Output, Params};
+use crate::plant::{Gains, Inputs, State};
 
-/// One communication point.
+/// One communication point: what the controller measured and what it commanded.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Sample {
     pub t: f64,
-    pub phi: f64,
-    pub theta: f64,
-    pub psi: f64,
-    pub p: f64,
-    pub q: f64,
-    pub r: f64,
-    pub alpha: f64,
-    pub tau1: f64,
-    pub tau2: f64,
-    pub s1: f64,
-    pub s2: f64,
-    pub s3: f64,
-    pub big_s: f64,
+    pub x: Measurement,
+    pub u: Output,
 }
 
 impl Sample {
@@ -31,10 +20,8 @@ impl Sample {
         ["time", "phi", "theta", "psi", "p", "q", "r", "alpha", "tau1", "tau2", "s1", "s2", "s3", "S"];
 
     pub fn row(&self) -> [f64; 14] {
-        [
-            self.t, self.phi, self.theta, self.psi, self.p, self.q, self.r, self.alpha, self.tau1, self.tau2,
-            self.s1, self.s2, self.s3, self.big_s,
-        ]
+        let (x, u) = (&self.x, &self.u);
+        [self.t, x.phi, x.theta, x.psi, x.p, x.q, x.r, x.alpha, u.tau1, u.tau2, u.s1, u.s2, u.s3, u.big_s]
     }
 }
 
@@ -82,9 +69,7 @@ impl Scenario {
             let [p, q, r] = x.omega;
             let m = Measurement { phi, theta, psi, p, q, r, alpha: x.alpha };
             let u = law(&m, &self.reference, &self.law);
-            out.push(Sample {
-                t, phi, theta, psi, p, q, r, alpha: x.alpha, tau1: u.tau1, tau2: u.tau2, s1: u.s1, s2: u.s2, s3: u.s3, big_s: u.big_s,
-            });
+            out.push(Sample { t, x: m, u });
             if i == n {
                 break;
             }
@@ -100,7 +85,3 @@ impl Scenario {
     }
 }
 
-/// Euler rates of a sample, eq. (5).
-pub fn sample_rates(s: &Sample) -> [f64; 3] {
-    euler_rates(s.phi, s.theta, s.p, s.q, s.r)
-}

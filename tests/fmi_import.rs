@@ -8,6 +8,7 @@ use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiStatus;
 use spherical_hsmc::closed_loop::{Sample, Scenario};
 use spherical_hsmc::fmi2::Values;
+use spherical_hsmc::hsmc::{Measurement, Output};
 use spherical_hsmc::models::{hsmc_controller, spherical_robot};
 use spherical_hsmc::plant::{Gains, SleeveModel};
 use std::path::PathBuf;
@@ -62,10 +63,8 @@ impl Loop {
         self.plant.set_real(&TORQUE_P, &u[..2]).unwrap();
         self.plant.do_step(t, h, true).unwrap();
         self.ctrl.do_step(t, h, true).unwrap();
-        Sample {
-            t, phi: x[0], theta: x[1], psi: x[2], p: x[3], q: x[4], r: x[5], alpha: x[6],
-            tau1: u[0], tau2: u[1], s1: u[2], s2: u[3], s3: u[4], big_s: u[5],
-        }
+        let x = Measurement { phi: x[0], theta: x[1], psi: x[2], p: x[3], q: x[4], r: x[5], alpha: x[6] };
+        Sample { t, x, u: Output { tau1: u[0], tau2: u[1], s1: u[2], s2: u[3], s3: u[4], big_s: u[5], ..Default::default() } }
     }
 }
 
