@@ -1,0 +1,406 @@
+//! fmi2Reset, FMU states and their serialized form, through the C ABI of both FMUs: rewinds and
+//! restores are bit-identical (also in another process), and every damaged or foreign buffer or
+//! state pointer is refused.
+
+mod common;
+use common::*;
+use std::ptr::null_mut;
+
+const H: f64 = 1e-3;
+const STEPS: usize = 500; // 0.5 s
+
+fn bits_of(xs: &[f64]) -> Vec<u64> {
+    xs.iter().map(|x| x.to_bits()).collect()
+}
+
+/// fmi2Reset then a rerun of the closed loop is bit-identical to the first run.
+#[test]
+fn reset_then_rerun_is_bit_identical() {
+    let mut l = Loop::new("reset");
+    let first = l.run(STEPS, H);
+    // The run moved: the comparison is not between constants.
+    assert_ne!(first[0], first[STEPS - 1]);
+    l.reset();
+    let second = l.run(STEPS, H);
+    assert_eq!(first.len(), second.len());
+    for (k, (a, b)) in first.iter().zip(&second).enumerate() {
+        assert_eq!(a, b, "step {k} differs after fmi2Reset");
+    }
+    // Reset also from stepComplete mid-run and from terminated.
+    let _ = l.run(7, H);
+    assert_eq!(l.plant.terminate(), OK);
+    l.reset();
+    assert_eq!(l.run(STEPS, H), first);
+}
+
+/// Reset also restores parameters to their start values.
+#[test]
+fn reset_restores_start_values() {
+    for fmu in both() {
+        let i = fmu.instance(&format!("{}-reset-start", fmu.model));
+        let params: Vec<&Var> = fmu.vars_where(|v| v.ty == Ty::Real && v.is("parameter"));
+        let vrs: Vec<u32> = params.iter().map(|v| v.vr).collect();
+        let changed: Vec<f64> = params.iter().map(|v| (v.good_value() * 1.25 + 0.01).min(v.max)).collect();
+        assert_eq!(i.set_real(&vrs, &changed), OK, "{:?}", i.logs());
+        i.init();
+        assert_eq!(bits_of(&i.reals(&vrs)), bits_of(&changed));
+        assert_eq!(i.reset(), OK);
+        i.init();
+        let start: Vec<f64> = params.iter().map(|v| v.start.unwrap()).collect();
+        assert_eq!(bits_of(&i.reals(&vrs)), bits_of(&start), "{}: fmi2Reset kept parameter values", fmu.model);
+    }
+}
+
+/// fmi2GetFMUstate mid-run, run on, fmi2SetFMUstate: the rerun is bit-identical.
+#[test]
+fn get_and_set_fmu_state_rewind_bit_identically() {
+    let mut l = Loop::new("rewind");
+    let _ = l.run(STEPS / 2, H);
+    let at_snapshot = l.outputs();
+    let t = l.t;
+    let mut sp = l.plant.new_state();
+    let mut sc = l.ctrl.new_state();
+    let first = l.run(STEPS / 2, H);
+    assert_ne!(first.last().unwrap(), &at_snapshot);
+    for k in 0..3 {
+        assert_eq!(l.plant.set_state(sp), OK, "{:?}", l.plant.logs());
+        assert_eq!(l.ctrl.set_state(sc), OK, "{:?}", l.ctrl.logs());
+        l.t = t;
+        assert_eq!(l.outputs(), at_snapshot, "outputs right after fmi2SetFMUstate (round {k})");
+        assert_eq!(l.plant.get_real_status(LAST_SUCCESSFUL_TIME).1.to_bits(), t.to_bits());
+        assert_eq!(l.run(STEPS / 2, H), first, "rerun after fmi2SetFMUstate (round {k})");
+    }
+    // Overwriting a state in place (fmi2GetFMUstate into a non-NULL slot of this instance).
+    let now = l.outputs();
+    let t_now = l.t;
+    assert_eq!(l.plant.get_state(&mut sp), OK);
+    assert_eq!(l.ctrl.get_state(&mut sc), OK);
+    let next = l.run(10, H);
+    assert_eq!(l.plant.set_state(sp), OK);
+    assert_eq!(l.ctrl.set_state(sc), OK);
+    l.t = t_now;
+    assert_eq!(l.outputs(), now);
+    assert_eq!(l.run(10, H), next);
+    assert_eq!(l.plant.free_state(&mut sp), OK);
+    assert_eq!(l.ctrl.free_state(&mut sc), OK);
+    assert!(sp.is_null() && sc.is_null(), "fmi2FreeFMUstate sets the pointer to NULL");
+}
+
+/// A state taken before initialization restores the instantiated state (and its parameters).
+#[test]
+fn fmu_state_restores_the_fmi_state_too() {
+    for fmu in both() {
+        let i = fmu.instance(&format!("{}-state-fsm", fmu.model));
+        let mut s = i.new_state();
+        i.init();
+        assert_eq!(i.do_step(0.0, H), OK);
+        assert_eq!(i.set_state(s), OK);
+        // Back in instantiated: setup is allowed again, doStep is not.
+        assert_eq!(i.setup(0.0), OK, "{}: not back in instantiated: {:?}", fmu.model, i.logs());
+        assert_eq!(i.enter_init(), OK);
+        assert_eq!(i.exit_init(), OK);
+        assert_eq!(i.do_step(0.0, H), OK);
+        assert_eq!(i.free_state(&mut s), OK);
+    }
+}
+
+fn serialized(i: &Instance) -> Vec<u8> {
+    let mut s = i.new_state();
+    let b = i.serialize(s);
+    assert_eq!(i.free_state(&mut s), OK);
+    b
+}
+
+/// Serialize, deserialize into a new state, set it: bit-identical continuation; serialization is
+/// deterministic.
+#[test]
+fn serialized_state_round_trips_in_process() {
+    let mut l = Loop::new("serial");
+    let _ = l.run(100, H);
+    let t = l.t;
+    let bp = serialized(&l.plant);
+    let bc = serialized(&l.ctrl);
+    assert_eq!(bp, serialized(&l.plant), "serializing the same state twice gives the same bytes");
+    assert!(bp.starts_with(b"SHSMCFMU"), "header magic");
+    let first = l.run(100, H);
+
+    let mut l2 = Loop::new("serial-2");
+    let (mut sp, mut sc) = (null_mut(), null_mut());
+    assert_eq!(l2.plant.deserialize(&bp, &mut sp), OK, "{:?}", l2.plant.logs());
+    assert_eq!(l2.ctrl.deserialize(&bc, &mut sc), OK, "{:?}", l2.ctrl.logs());
+    assert_eq!(l2.plant.set_state(sp), OK);
+    assert_eq!(l2.ctrl.set_state(sc), OK);
+    l2.t = t;
+    assert_eq!(l2.run(100, H), first);
+    // Deserializing into an existing state of the instance overwrites it.
+    let other = serialized(&l2.plant);
+    assert_eq!(l2.plant.deserialize(&other, &mut sp), OK);
+    assert_eq!(l2.plant.free_state(&mut sp), OK);
+    assert_eq!(l2.ctrl.free_state(&mut sc), OK);
+}
+
+const CHILD_ENV: &str = "ABI_STATE_CHILD_DIR";
+const CHILD_STEPS: usize = 200;
+
+/// The parent half: serialize both states mid-run, run on, have a child process restore the
+/// states in fresh instances and continue; the outputs must be bit-identical.
+#[test]
+fn serialized_state_continues_bit_identically_in_another_process() {
+    if std::env::var_os(CHILD_ENV).is_some() {
+        return; // we are the child: only child_restores_serialized_state runs
+    }
+    let mut l = Loop::new("parent");
+    let _ = l.run(250, H);
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("plant.state"), serialized(&l.plant)).unwrap();
+    std::fs::write(dir.path().join("ctrl.state"), serialized(&l.ctrl)).unwrap();
+    std::fs::write(dir.path().join("t"), l.t.to_bits().to_string()).unwrap();
+    let expected: Vec<u64> = l.run(CHILD_STEPS, H).concat();
+
+    let exe = std::env::current_exe().unwrap();
+    let out = std::process::Command::new(exe)
+        .args(["--exact", "child_restores_serialized_state", "--test-threads=1", "--nocapture"])
+        .env(CHILD_ENV, dir.path())
+        .output()
+        .expect("spawn the test binary as a child");
+    assert!(
+        out.status.success(),
+        "child failed: {}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("1 passed"), "the child test did not run: {stdout}");
+    let got: Vec<u64> = std::fs::read_to_string(dir.path().join("outputs"))
+        .expect("child wrote its outputs")
+        .split_whitespace()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    assert_eq!(got.len(), expected.len());
+    assert_eq!(got, expected, "the restored run in the child process differs");
+}
+
+/// The child half (does nothing unless started by the parent with ABI_STATE_CHILD_DIR).
+#[test]
+fn child_restores_serialized_state() {
+    let Some(dir) = std::env::var_os(CHILD_ENV) else { return };
+    let dir = std::path::PathBuf::from(dir);
+    let bp = std::fs::read(dir.join("plant.state")).unwrap();
+    let bc = std::fs::read(dir.join("ctrl.state")).unwrap();
+    let t = f64::from_bits(std::fs::read_to_string(dir.join("t")).unwrap().trim().parse().unwrap());
+    // Fresh, un-initialized instances: the state carries the FMI state (stepComplete) too.
+    let p = plant().instance("child-plant");
+    let c = controller().instance("child-ctrl");
+    let (mut sp, mut sc) = (null_mut(), null_mut());
+    assert_eq!(p.deserialize(&bp, &mut sp), OK, "{:?}", p.logs());
+    assert_eq!(c.deserialize(&bc, &mut sc), OK, "{:?}", c.logs());
+    assert_eq!(p.set_state(sp), OK);
+    assert_eq!(c.set_state(sc), OK);
+    drop((p, c));
+    // Same again inside a Loop (so the coupling code is the parent's).
+    let mut l = Loop::new("child");
+    let (mut sp, mut sc) = (null_mut(), null_mut());
+    assert_eq!(l.plant.deserialize(&bp, &mut sp), OK);
+    assert_eq!(l.ctrl.deserialize(&bc, &mut sc), OK);
+    assert_eq!(l.plant.set_state(sp), OK);
+    assert_eq!(l.ctrl.set_state(sc), OK);
+    l.t = t;
+    let out: Vec<String> = l.run(CHILD_STEPS, H).concat().iter().map(|b| b.to_string()).collect();
+    std::fs::write(dir.join("outputs"), out.join("\n")).unwrap();
+}
+
+/// Asserts the buffer is refused by fmi2DeSerializeFMUstate with a logged error, and no state is
+/// handed out.
+fn assert_rejected(i: &Instance, bytes: &[u8], what: &str) {
+    let n = i.log_len();
+    let mut s = null_mut();
+    let r = i.deserialize(bytes, &mut s);
+    assert_eq!(r, ERROR, "{}: {what} was accepted", i.fmu.model);
+    assert!(s.is_null(), "{}: {what}: a state was handed out", i.fmu.model);
+    i.assert_logged_since(n, ERROR, "fmi2DeSerializeFMUstate");
+}
+
+#[test]
+fn damaged_buffers_are_rejected() {
+    for fmu in both() {
+        let i = fmu.instance(&format!("{}-damaged", fmu.model));
+        i.init();
+        assert_eq!(i.do_step(0.0, H), OK);
+        let good = serialized(&i);
+        assert!(good.len() > 20);
+        // Deserialization is allowed in the error state, so the refusals can follow each other.
+        assert_rejected(&i, &[], "an empty buffer");
+        let mut s = null_mut();
+        let r = unsafe { (i.api().deserialize_fmu_state)(i.c, std::ptr::null(), 0, &mut s) };
+        assert_eq!(r, ERROR, "NULL buffer");
+        for len in 0..good.len() {
+            assert_rejected(&i, &good[..len], &format!("truncated to {len} bytes"));
+        }
+        let mut long = good.clone();
+        long.push(0);
+        assert_rejected(&i, &long, "one extra byte");
+        for pos in 0..good.len() {
+            for bit in 0..8 {
+                let mut b = good.clone();
+                b[pos] ^= 1 << bit;
+                assert_rejected(&i, &b, &format!("bit {bit} of byte {pos} flipped"));
+            }
+        }
+        // The intact buffer is still accepted, and the instance recovers through it.
+        let mut s = null_mut();
+        assert_eq!(i.deserialize(&good, &mut s), OK);
+        assert_eq!(i.set_state(s), OK);
+        assert_eq!(i.do_step(H, H), OK, "{}: restoring a good state leaves the error state", fmu.model);
+        assert_eq!(i.free_state(&mut s), OK);
+    }
+}
+
+/// A buffer with a valid header, length and CRC but a payload of another FMU, or garbage, is
+/// refused too (the GUID inside the payload is checked).
+#[test]
+fn states_of_the_other_fmu_are_rejected() {
+    let (p, c) = (plant(), controller());
+    let ip = p.instance("cross-plant");
+    let ic = c.instance("cross-ctrl");
+    ip.init();
+    ic.init();
+    let bp = serialized(&ip);
+    let bc = serialized(&ic);
+    assert_rejected(&ic, &bp, "a plant state in the controller");
+    assert_rejected(&ip, &bc, "a controller state in the plant");
+    // Re-sealed garbage: right magic, version, length and CRC.
+    let mut forged = bp[..16].to_vec();
+    let n = u32::from_le_bytes(bp[12..16].try_into().unwrap()) as usize;
+    forged.extend(std::iter::repeat(0xA5u8).take(n));
+    let crc = crc32(&forged);
+    forged.extend(crc.to_le_bytes());
+    assert_rejected(&ip, &forged, "a re-sealed garbage payload");
+    // A state pointer of the other FMU is refused by fmi2SetFMUstate (not dereferenced).
+    let mut sc = ic.new_state();
+    let k = ip.log_len();
+    assert_eq!(ip.set_state(sc), ERROR);
+    ip.assert_logged_since(k, ERROR, "fmi2SetFMUstate");
+    assert_eq!(ic.free_state(&mut sc), OK);
+}
+
+/// CRC-32 (IEEE), as the format uses (bitwise; test-only).
+fn crc32(data: &[u8]) -> u32 {
+    let mut crc = 0xFFFF_FFFFu32;
+    for &b in data {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = if crc & 1 != 0 { (crc >> 1) ^ 0xEDB8_8320 } else { crc >> 1 };
+        }
+    }
+    !crc
+}
+
+/// The documented format: magic, version 1, payload length, CRC-32 of everything before it.
+#[test]
+fn serialized_format_matches_docs() {
+    for fmu in both() {
+        let i = fmu.instance(&format!("{}-format", fmu.model));
+        let b = serialized(&i);
+        assert_eq!(&b[..8], b"SHSMCFMU");
+        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 1);
+        let n = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
+        assert_eq!(b.len(), 16 + n + 4);
+        assert_eq!(u32::from_le_bytes(b[16 + n..].try_into().unwrap()), crc32(&b[..16 + n]));
+        // The GUID is the first field of the payload (postcard: varint length, bytes).
+        let g = fmu.guid.as_bytes();
+        assert_eq!(b[16] as usize, g.len());
+        assert_eq!(&b[17..17 + g.len()], g);
+        // A buffer too small for the state is refused, with the needed size logged.
+        let mut s = i.new_state();
+        let mut small = vec![0u8; b.len() - 1];
+        let k = i.log_len();
+        assert_eq!(i.serialize_into(s, &mut small), ERROR);
+        i.assert_logged_since(k, ERROR, "fmi2SerializeFMUstate");
+        // A larger buffer is fine (the state fills its start).
+        let mut big = vec![0xEEu8; b.len() + 10];
+        assert_eq!(i.serialize_into(s, &mut big), OK);
+        assert_eq!(&big[..b.len()], &b[..]);
+        assert_eq!(i.free_state(&mut s), OK);
+    }
+}
+
+#[test]
+fn freeing_a_state_twice_is_refused() {
+    for fmu in both() {
+        let i = fmu.instance(&format!("{}-double-free", fmu.model));
+        let mut s = i.new_state();
+        let mut copy = s;
+        assert_eq!(i.free_state(&mut s), OK);
+        assert!(s.is_null());
+        // Freeing NULL is a no-op (FMI 2.0); the stale copy is refused.
+        assert_eq!(i.free_state(&mut s), OK);
+        let n = i.log_len();
+        assert_eq!(i.free_state(&mut copy), ERROR, "{}: a freed state was freed again", fmu.model);
+        i.assert_logged_since(n, ERROR, "fmi2FreeFMUstate");
+        // ... and so are setting and serializing it.
+        assert_eq!(i.set_state(copy), ERROR);
+        assert_eq!(i.state_size(copy).0, ERROR);
+        let mut buf = [0u8; 4096];
+        assert_eq!(i.serialize_into(copy, &mut buf), ERROR);
+    }
+}
+
+#[test]
+fn states_of_another_instance_are_refused() {
+    for fmu in both() {
+        let a = fmu.instance(&format!("{}-owner", fmu.model));
+        let b = fmu.instance(&format!("{}-thief", fmu.model));
+        a.init();
+        b.init();
+        let mut sa = a.new_state();
+        let n = b.log_len();
+        assert_eq!(b.set_state(sa), ERROR, "{}: state of another instance accepted", fmu.model);
+        b.assert_logged_since(n, ERROR, "fmi2SetFMUstate");
+        let mut slot = sa;
+        assert_eq!(b.free_state(&mut slot), ERROR);
+        assert_eq!(slot, sa, "a refused free leaves the pointer");
+        let mut slot = sa;
+        assert_eq!(b.get_state(&mut slot), ERROR, "overwriting another instance's state");
+        assert_eq!(b.state_size(sa).0, ERROR);
+        let bytes = a.serialize(sa);
+        let mut slot = sa;
+        assert_eq!(b.deserialize(&bytes, &mut slot), ERROR, "deserializing into another instance's state");
+        // The owner still has it, intact.
+        assert_eq!(a.set_state(sa), OK);
+        assert_eq!(a.do_step(0.0, H), OK);
+        // Its bytes, though, are portable: another instance may deserialize them as its own.
+        let reset = b.reset();
+        assert_eq!(reset, OK);
+        let mut sb = null_mut();
+        assert_eq!(b.deserialize(&bytes, &mut sb), OK);
+        assert_eq!(b.set_state(sb), OK);
+        assert_eq!(b.do_step(0.0, H), OK);
+        assert_eq!(bits_of(&a.reals(&fmu.real_outputs())), bits_of(&b.reals(&fmu.real_outputs())));
+        assert_eq!(b.free_state(&mut sb), OK);
+        assert_eq!(a.free_state(&mut sa), OK);
+        // A state never handed out (a bogus pointer) is refused without being dereferenced.
+        let mut bogus = 0x10 as *mut std::ffi::c_void;
+        assert_eq!(a.set_state(bogus), ERROR);
+        assert_eq!(a.free_state(&mut bogus), ERROR);
+        let mut s = null_mut();
+        assert_eq!(a.set_state(s), ERROR, "NULL state");
+        assert_eq!(a.free_state(&mut s), OK, "freeing NULL");
+    }
+}
+
+/// States left unfreed are released with the instance (checked for leaks by the resource tests
+/// and valgrind); freeing the instance with live states must not crash.
+#[test]
+fn states_left_at_free_instance_are_released() {
+    for fmu in both() {
+        let i = fmu.instance(&format!("{}-leftover", fmu.model));
+        i.init();
+        for _ in 0..5 {
+            let _ = i.new_state();
+        }
+        let b = serialized(&i);
+        let mut s = null_mut();
+        assert_eq!(i.deserialize(&b, &mut s), OK);
+        drop(i);
+    }
+}
