@@ -72,16 +72,20 @@ def closed_loop(plant_fmu, controller_fmu, stop_time=3.0, step=1e-3, plant_start
 
         n = int(round(stop_time / step))
         rows = np.zeros((n + 1, 1 + len(PLANT_RECORD) + len(CONTROLLER_RECORD)))
+        # The records start with the wired variables, so one GetReal per FMU and step serves both.
+        assert PLANT_RECORD[:len(PLANT_TO_CONTROLLER)] == PLANT_TO_CONTROLLER
+        assert CONTROLLER_RECORD[:len(CONTROLLER_TO_PLANT)] == CONTROLLER_TO_PLANT
+        k, m = len(PLANT_TO_CONTROLLER), len(CONTROLLER_TO_PLANT)
+        to_plant = c2p_in + (d_in if disturbance is not None else [])
         for i in range(n + 1):
             t = i * step
-            ctrl.fmu.setReal(p2c_in, plant.fmu.getReal(p2c_out))
-            tau = ctrl.fmu.getReal(c2p_out)
-            plant.fmu.setReal(c2p_in, tau)
-            if disturbance is not None:
-                plant.fmu.setReal(d_in, list(disturbance(t)))
+            xp = plant.fmu.getReal(rec_p)
+            ctrl.fmu.setReal(p2c_in, xp[:k])
+            xc = ctrl.fmu.getReal(rec_c)
+            plant.fmu.setReal(to_plant, xc[:m] + (list(disturbance(t)) if disturbance is not None else []))
             rows[i, 0] = t
-            rows[i, 1:1 + len(PLANT_RECORD)] = plant.fmu.getReal(rec_p)
-            rows[i, 1 + len(PLANT_RECORD):] = ctrl.fmu.getReal(rec_c)
+            rows[i, 1:1 + len(PLANT_RECORD)] = xp
+            rows[i, 1 + len(PLANT_RECORD):] = xc
             if i == n:
                 break
             plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=step)

@@ -6,6 +6,7 @@
 //! - `study`: dist, then the paper's scenario through fmpy for every law; writes target/study/.
 
 mod fmu;
+mod montecarlo;
 mod python;
 mod reference;
 
@@ -32,6 +33,8 @@ enum Cmd {
     },
     /// The paper's scenario through fmpy for every law: target/study/report.md and plots.
     Study,
+    /// Monte Carlo robustness study on Dask: target/study/montecarlo.md, montecarlo.csv, plots.
+    Montecarlo(montecarlo::Options),
 }
 
 /// The workspace root (the parent of xtask/).
@@ -66,6 +69,7 @@ fn main() -> ExitCode {
         Cmd::Dist => fmu::dist().map(|_| ()),
         Cmd::Test { pytest_args } => test(&pytest_args),
         Cmd::Study => study(),
+        Cmd::Montecarlo(opts) => montecarlo::run_study(&opts),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,255 @@
+"""Monte Carlo robustness study of the attitude loop (SphericalRobot + HsmcController) on Dask.
+
+Samples start and target attitudes (|theta| <= 0.9 rad, any phi, psi), the controller's model
+error (k1, k2 each off by up to +-10 %) and disturbance signals within the paper's bounds
+(Section 6: D1 = 0.2, D2 = 0.1, D3 = 0.3 rad/s2), runs every case as a two-FMU co-simulation in fmpy
+on a dask.distributed cluster (a LocalCluster here unless --scheduler names one), and writes
+montecarlo.md, montecarlo.csv and plots.
+
+Each case's FMUs travel with the tasks (scattered once), so a remote cluster needs only the pinned
+Python packages of python/requirements.txt, not this checkout.
+"""
+import argparse
+import hashlib
+import math
+import os
+import pathlib
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(ROOT / "python"))
+
+D_BOUNDS = (0.2, 0.1, 0.3)  # paper Section 6: D1, D2, D3
+K1, K2 = 1 / 0.27, 1 / (0.27 + 0.105)  # eq. (26) with the plant's estimated inertias (findings.md)
+TOL = 0.02  # rad, settled band (primary criterion)
+DEADLINE = 8.0  # s, issue 5 (c)
+
+
+def wrap(x):
+    return np.arctan2(np.sin(x), np.cos(x))
+
+
+def sample_cases(n, seed):
+    rng = np.random.default_rng(seed)
+    cases = []
+    for i in range(n):
+        cases.append(dict(
+            case=i,
+            phi0=rng.uniform(-math.pi, math.pi), theta0=rng.uniform(-0.9, 0.9), psi0=rng.uniform(-math.pi, math.pi),
+            phi_ref=rng.uniform(-math.pi, math.pi), theta_ref=rng.uniform(-0.9, 0.9), psi_ref=rng.uniform(-math.pi, math.pi),
+            k1_err=rng.uniform(-0.1, 0.1), k2_err=rng.uniform(-0.1, 0.1),
+            **{f"d{j + 1}_freq": rng.uniform(0.1, 2.0) for j in range(3)},
+            **{f"d{j + 1}_phase": rng.uniform(0, 2 * math.pi) for j in range(3)},
+        ))
+    return cases
+
+
+def _materialize(data, suffix):
+    """Writes FMU bytes to a per-worker cache file once; returns its path."""
+    h = hashlib.sha256(data).hexdigest()[:16]
+    path = pathlib.Path(tempfile.gettempdir()) / f"hsmc-mc-{h}{suffix}"
+    if not path.exists():
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_bytes(data)
+        tmp.replace(path)
+    return str(path)
+
+
+def settling_time(t, err, tol):
+    """First time after which every |err| stays within tol; inf if never."""
+    bad = np.any(np.abs(err) > tol, axis=1)
+    if bad[-1]:
+        return math.inf
+    idx = np.nonzero(bad)[0]
+    return float(t[idx[-1] + 1]) if len(idx) else float(t[0])
+
+
+def chatter(t, x):
+    """Sign changes of dx/dt per second (a chattering measure)."""
+    d = np.diff(x)
+    d = d[np.abs(d) > 1e-9 * max(1.0, np.max(np.abs(x)))]
+    return float(np.count_nonzero(np.diff(np.sign(d)) != 0) / (t[-1] - t[0]))
+
+
+def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step):
+    import cosim  # shipped to the workers with upload_file
+
+    plant = _materialize(plant_bytes, ".SphericalRobot.fmu")
+    ctrl = _materialize(ctrl_bytes, ".HsmcController.fmu")
+    D = D_BOUNDS
+    f = [case[f"d{j + 1}_freq"] for j in range(3)]
+    ph = [case[f"d{j + 1}_phase"] for j in range(3)]
+
+    def disturbance(t):
+        return [D[j] * math.sin(2 * math.pi * f[j] * t + ph[j]) for j in range(3)]
+
+    out = dict(case)
+    try:
+        r = cosim.closed_loop(
+            plant, ctrl, stop_time=stop_time, step=step,
+            plant_start={"phi0": case["phi0"], "theta0": case["theta0"], "psi0": case["psi0"]},
+            controller_start={"law": law, "tau1_max": tau1_max, "tau2_max": tau2_max,
+                              "k1": K1 * (1 + case["k1_err"]), "k2": K2 * (1 + case["k2_err"]),
+                              "phi_ref": case["phi_ref"], "theta_ref": case["theta_ref"], "psi_ref": case["psi_ref"],
+                              "phi": case["phi0"], "theta": case["theta0"], "psi": case["psi0"]},
+            disturbance=disturbance)
+        t = r["time"]
+        err = np.column_stack([wrap(r["phi"] - case["phi_ref"]), r["theta"] - case["theta_ref"],
+                               wrap(r["psi"] - case["psi_ref"])])
+        steps = np.abs([wrap(case["phi_ref"] - case["phi0"]), case["theta_ref"] - case["theta0"],
+                        wrap(case["psi_ref"] - case["psi0"])])
+        finite = bool(np.all(np.isfinite(err)))
+        out.update(
+            finite=finite,
+            settle=settling_time(t, err, TOL) if finite else math.inf,
+            settle_2pct=settling_time(t, err / np.maximum(steps, 1e-3), 0.02) if finite else math.inf,
+            final_err=float(np.max(np.abs(err[-1]))),
+            peak_tau1=float(np.max(np.abs(r["tau1"]))), peak_tau2=float(np.max(np.abs(r["tau2"]))),
+            chatter_tau1=chatter(t, r["tau1"]), chatter_tau2=chatter(t, r["tau2"]),
+            max_abs_theta=float(np.max(np.abs(r["theta"]))), error="")
+    except Exception as e:  # an FMU refusing a step is a result, not a crash of the study
+        out.update(finite=False, settle=math.inf, settle_2pct=math.inf, final_err=math.nan, peak_tau1=math.nan,
+                   peak_tau2=math.nan, chatter_tau1=math.nan, chatter_tau2=math.nan, max_abs_theta=math.nan,
+                   error=str(e)[:200])
+    return out
+
+
+def bar(done, total, t0):
+    width = 40
+    k = int(width * done / total)
+    rate = done / max(time.time() - t0, 1e-9)
+    eta = (total - done) / rate if rate > 0 else 0
+    sys.stderr.write(f"\r[{'#' * k}{'.' * (width - k)}] {done}/{total}  {rate:.1f} runs/s  eta {eta:.0f} s ")
+    sys.stderr.flush()
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--fmu-dir", required=True, type=pathlib.Path)
+    ap.add_argument("--out", required=True, type=pathlib.Path)
+    ap.add_argument("--runs", type=int, default=1000)
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--law", type=int, default=2)
+    ap.add_argument("--tau1-max", type=float, default=5.0)
+    ap.add_argument("--tau2-max", type=float, default=10.0)
+    ap.add_argument("--stop-time", type=float, default=10.0)
+    ap.add_argument("--step", type=float, default=1e-3)
+    ap.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster workers")
+    a = ap.parse_args(argv)
+
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    a.out.mkdir(parents=True, exist_ok=True)
+    cluster = None
+    if a.scheduler:
+        client = Client(a.scheduler)
+    else:
+        cluster = LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        client.upload_file(str(ROOT / "python" / "cosim.py"))
+        plant_bytes = (a.fmu_dir / "SphericalRobot.fmu").read_bytes()
+        ctrl_bytes = (a.fmu_dir / "HsmcController.fmu").read_bytes()
+        pb, cb = client.scatter([plant_bytes, ctrl_bytes], broadcast=True)
+        cases = sample_cases(a.runs, a.seed)
+        t0 = time.time()
+        futures = [client.submit(run_case, c, pb, cb, a.law, a.tau1_max, a.tau2_max, a.stop_time, a.step,
+                                 pure=False) for c in cases]
+        results = []
+        for i, fut in enumerate(as_completed(futures), 1):
+            results.append(fut.result())
+            bar(i, len(futures), t0)
+        sys.stderr.write("\n")
+        wall = time.time() - t0
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    results.sort(key=lambda r: r["case"])
+    write_outputs(a, results, wall)
+
+
+def write_outputs(a, results, wall):
+    cols = list(results[0].keys())
+    with open(a.out / "montecarlo.csv", "w") as f:
+        f.write(",".join(f'"{c}"' for c in cols) + "\n")
+        for r in results:
+            f.write(",".join(f'"{r[c]}"' if isinstance(r[c], str) else repr(float(r[c])) for c in cols) + "\n")
+    settle = np.array([r["settle"] for r in results])
+    settle2 = np.array([r["settle_2pct"] for r in results])
+    ok = settle <= DEADLINE
+    nan = sum(not r["finite"] for r in results)
+    errors = sum(bool(r["error"]) for r in results)
+    peak1 = np.nanmax([r["peak_tau1"] for r in results])
+    peak2 = np.nanmax([r["peak_tau2"] for r in results])
+    ch1 = np.array([r["chatter_tau1"] for r in results], dtype=float)
+    ch2 = np.array([r["chatter_tau2"] for r in results], dtype=float)
+    fin = settle[np.isfinite(settle)]
+    pct = (lambda q: f"{np.percentile(fin, q):.2f} s") if len(fin) else (lambda q: "n/a")
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.hist(np.minimum(settle, a.stop_time + 0.5), bins=40, color="tab:blue")
+    ax.axvline(DEADLINE, color="tab:red", ls="--", label=f"{DEADLINE:g} s deadline")
+    ax.set_xlabel(f"settling time to |e| <= {TOL} rad [s] (never settled: plotted at {a.stop_time + 0.5:g} s)")
+    ax.set_ylabel("runs")
+    ax.set_title(f"law {a.law}: settling time over {len(results)} runs")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(a.out / "montecarlo_settling.png", dpi=120)
+    plt.close(fig)
+
+    dth = np.array([r["theta_ref"] - r["theta0"] for r in results])
+    dps = np.array([wrap(r["psi_ref"] - r["psi0"]) for r in results])
+    fig, ax = plt.subplots(figsize=(6, 5))
+    ax.scatter(dps[ok], dth[ok], s=8, c="tab:green", label="settled by 8 s")
+    ax.scatter(dps[~ok], dth[~ok], s=14, c="tab:red", marker="x", label="not settled")
+    ax.set_xlabel("yaw step (wrapped) [rad]")
+    ax.set_ylabel("pitch step [rad]")
+    ax.set_title(f"law {a.law}: success over start/target")
+    ax.legend(loc="upper right")
+    fig.tight_layout()
+    fig.savefig(a.out / "montecarlo_success_map.png", dpi=120)
+    plt.close(fig)
+
+    verdict = "MET" if ok.mean() >= 0.95 and nan == 0 else "NOT MET"
+    md = f"""# Monte Carlo robustness study, law {a.law}
+
+{len(results)} runs (seed {a.seed}), {a.step * 1e3:g} ms communication step, {a.stop_time:g} s each, torque limits
+|tau1| <= {a.tau1_max:g} N.m, |tau2| <= {a.tau2_max:g} N.m; wall time {wall:.0f} s.
+
+| criterion (issue 5 (c)) | measured |
+|---|---|
+| settled (all angles within {TOL} rad, phi and psi modulo 2 pi) by {DEADLINE:g} s in >= 95 % of runs | **{100 * ok.mean():.1f} %** ({verdict}) |
+| settled within 2 % of each step by {DEADLINE:g} s | {100 * np.mean(settle2 <= DEADLINE):.1f} % |
+| runs with NaN or a refused step | {nan} ({errors} refused by an FMU) |
+| settling time median / p90 / p95 | {pct(50)} / {pct(90)} / {pct(95)} |
+| peak torques over all runs | tau1 {peak1:.3g} N.m, tau2 {peak2:.3g} N.m |
+| chattering (sign changes of dtau/dt per s), median / max | tau1 {np.nanmedian(ch1):.2f} / {np.nanmax(ch1):.1f}; tau2 {np.nanmedian(ch2):.2f} / {np.nanmax(ch2):.1f} |
+
+Sampled: start and target phi, psi uniform in [-pi, pi], theta uniform in [-0.9, 0.9] rad; the
+controller's k1, k2 each off by a uniform +-10 % from the plant's (eq. 26 with the estimated
+inertias); disturbances d_i(t) = D_i sin(2 pi f_i t + phase_i) with the paper's bounds D = (0.2, 0.1,
+0.3) rad/s2 (Section 6), f_i uniform in [0.1, 2] Hz, random phases.
+
+![settling time](montecarlo_settling.png)
+
+![success map](montecarlo_success_map.png)
+
+Raw results: `montecarlo.csv` (one row per run, the sampled case first).
+"""
+    (a.out / "montecarlo.md").write_text(md)
+    print(f"montecarlo: {100 * ok.mean():.1f} % settled by {DEADLINE:g} s; wrote {a.out / 'montecarlo.md'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,58 @@
+//! `cargo xtask montecarlo`: the Monte Carlo robustness study (study/montecarlo.py) on Dask.
+
+use crate::{fmu, python, root, target_dir};
+use std::process::Command;
+
+#[derive(clap::Args)]
+pub struct Options {
+    /// Number of sampled cases.
+    #[arg(long, default_value_t = 1000)]
+    runs: u32,
+    /// Seed of the case sampler (same seed, same cases).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Controller law (the `law` parameter of HsmcController).
+    #[arg(long, default_value_t = 2)]
+    law: i32,
+    /// Torque limit |tau1| [N.m].
+    #[arg(long, default_value_t = 5.0)]
+    tau1_max: f64,
+    /// Torque limit |tau2| [N.m].
+    #[arg(long, default_value_t = 10.0)]
+    tau2_max: f64,
+    /// Communication step [s].
+    #[arg(long, default_value_t = 1e-3)]
+    step: f64,
+    /// Length of each run [s].
+    #[arg(long, default_value_t = 10.0)]
+    stop_time: f64,
+    /// Address of a running Dask scheduler (e.g. tcp://10.0.0.5:8786); default: a LocalCluster.
+    #[arg(long)]
+    scheduler: Option<String>,
+    /// Workers of the LocalCluster (default: one per core).
+    #[arg(long)]
+    workers: Option<u32>,
+}
+
+pub fn run_study(o: &Options) -> Result<(), String> {
+    let fmus = fmu::dist()?;
+    let py = python::venv()?;
+    let out = target_dir().join("study");
+    let mut cmd = Command::new(&py);
+    cmd.current_dir(root())
+        .arg("study/montecarlo.py")
+        .arg("--fmu-dir")
+        .arg(&fmus)
+        .arg("--out")
+        .arg(&out)
+        .args(["--runs", &o.runs.to_string(), "--seed", &o.seed.to_string(), "--law", &o.law.to_string()])
+        .args(["--tau1-max", &o.tau1_max.to_string(), "--tau2-max", &o.tau2_max.to_string()])
+        .args(["--step", &o.step.to_string(), "--stop-time", &o.stop_time.to_string()]);
+    if let Some(s) = &o.scheduler {
+        cmd.args(["--scheduler", s]);
+    }
+    if let Some(w) = o.workers {
+        cmd.args(["--workers", &w.to_string()]);
+    }
+    crate::run(&mut cmd)
+}
