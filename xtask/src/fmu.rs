@@ -52,6 +52,7 @@ pub fn dist() -> Result<PathBuf, String> {
         )?;
         eprintln!("xtask: wrote {}", fmu.display());
     }
+    crate::ssp::write(&out)?;
     Ok(out)
 }
 

@@ -9,6 +9,7 @@ mod fmu;
 mod montecarlo;
 mod python;
 mod reference;
+mod ssp;
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
