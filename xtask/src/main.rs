@@ -4,9 +4,7 @@
 //! - `test`:  cargo tests, dist, the Rust reference runs, then the pytest suite in a venv with
 //!            pinned packages (fmpy round trips).
 //! - `study`: dist, then the paper's scenario through fmpy for every law; writes target/study/.
-//! - `bench`: dist, `cargo bench` (benches/fmu.rs), then benches/fmpy_loop.py in the venv.
 
-mod bench;
 mod fmu;
 mod montecarlo;
 mod python;
@@ -36,13 +34,6 @@ enum Cmd {
     },
     /// The paper's scenario through fmpy for every law: target/study/report.md and plots.
     Study,
-    /// Performance: dist, the Rust benchmarks of the FMUs through the C ABI (criterion), then the
-    /// fmpy closed loop. docs/performance.md records the figures.
-    Bench {
-        /// Extra arguments for the criterion benchmark binary (e.g. a name filter).
-        #[arg(trailing_var_arg = true)]
-        bench_args: Vec<String>,
-    },
     /// Monte Carlo robustness study on Dask: target/study/montecarlo.md, montecarlo.csv, plots.
     Montecarlo(montecarlo::Options),
 }
@@ -79,7 +70,6 @@ fn main() -> ExitCode {
         Cmd::Dist => fmu::dist().map(|_| ()),
         Cmd::Test { pytest_args } => test(&pytest_args),
         Cmd::Study => study(),
-        Cmd::Bench { bench_args } => bench::bench(&bench_args),
         Cmd::Montecarlo(opts) => montecarlo::run_study(&opts),
     };
     match result {
@@ -97,6 +87,7 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     run(cargo().args(["test", "--workspace", "--all-targets"]).env("FMU_DIR", &fmus))?;
     let refs = reference::write_all(&target_dir().join("reference"))?;
     let py = python::venv()?;
+    crosscheck(&py, &fmus)?;
     let mut cmd = Command::new(&py);
     cmd.current_dir(root())
         .args(["-m", "pytest", "tests/python", "-q", "-p", "no:cacheprovider"])
@@ -106,9 +97,16 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     run(&mut cmd)
 }
 
+/// The FMI cross-check artifacts beside each FMU (<Model>_in.csv, _ref.csv, _ref.opt), simulated
+/// from the packed FMUs by study/crosscheck.py.
+fn crosscheck(py: &Path, fmus: &Path) -> Result<(), String> {
+    run(Command::new(py).current_dir(root()).arg("study/crosscheck.py").arg("--fmu-dir").arg(fmus))
+}
+
 fn study() -> Result<(), String> {
     let fmus = fmu::dist()?;
     let py = python::venv()?;
+    crosscheck(&py, &fmus)?;
     let out = target_dir().join("study");
     let mut cmd = Command::new(&py);
     cmd.current_dir(root()).arg("study/study.py").arg("--fmu-dir").arg(&fmus).arg("--out").arg(&out);
