@@ -4,7 +4,9 @@
 //! - `test`:  cargo tests, dist, the Rust reference runs, then the pytest suite in a venv with
 //!            pinned packages (fmpy round trips).
 //! - `study`: dist, then the paper's scenario through fmpy for every law; writes target/study/.
+//! - `bench`: dist, `cargo bench` (benches/fmu.rs), then benches/fmpy_loop.py in the venv.
 
+mod bench;
 mod fmu;
 mod montecarlo;
 mod python;
@@ -34,6 +36,13 @@ enum Cmd {
     },
     /// The paper's scenario through fmpy for every law: target/study/report.md and plots.
     Study,
+    /// Performance: dist, the Rust benchmarks of the FMUs through the C ABI (criterion), then the
+    /// fmpy closed loop. docs/performance.md records the figures.
+    Bench {
+        /// Extra arguments for the criterion benchmark binary (e.g. a name filter).
+        #[arg(trailing_var_arg = true)]
+        bench_args: Vec<String>,
+    },
     /// Monte Carlo robustness study on Dask: target/study/montecarlo.md, montecarlo.csv, plots.
     Montecarlo(montecarlo::Options),
 }
@@ -70,6 +79,7 @@ fn main() -> ExitCode {
         Cmd::Dist => fmu::dist().map(|_| ()),
         Cmd::Test { pytest_args } => test(&pytest_args),
         Cmd::Study => study(),
+        Cmd::Bench { bench_args } => bench::bench(&bench_args),
         Cmd::Montecarlo(opts) => montecarlo::run_study(&opts),
     };
     match result {
