@@ -1,0 +1,49 @@
+"""The Monte Carlo study's pipeline end to end, small: sampling, the dask cluster (a scheduler
+given by address, as a user with a cluster would pass it), the closed loops, and the outputs."""
+import csv
+import math
+import sys
+
+import pytest
+
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "study"))
+import montecarlo  # noqa: E402
+
+
+def test_sampler_is_seeded_and_within_bounds():
+    a, b = montecarlo.sample_cases(50, 3), montecarlo.sample_cases(50, 3)
+    assert a == b
+    assert a != montecarlo.sample_cases(50, 4)
+    for c in a:
+        assert abs(c["theta0"]) <= 0.9 and abs(c["theta_ref"]) <= 0.9
+        assert abs(c["k1_err"]) <= 0.1 and abs(c["k2_err"]) <= 0.1
+        assert -math.pi <= c["phi0"] <= math.pi
+
+
+def test_settling_time():
+    import numpy as np
+    t = np.linspace(0, 1, 11)
+    err = np.zeros((11, 3))
+    err[:4, 1] = 0.5
+    assert montecarlo.settling_time(t, err, 0.02) == pytest.approx(0.4)
+    err[-1, 2] = 0.1
+    assert montecarlo.settling_time(t, err, 0.02) == math.inf
+
+
+def test_runs_on_a_cluster_given_by_address(fmu_dir, tmp_path):
+    from dask.distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        montecarlo.main(["--fmu-dir", str(fmu_dir), "--out", str(tmp_path), "--runs", "4", "--law", "1",
+                         "--stop-time", "0.5", "--scheduler", cluster.scheduler_address])
+    rows = list(csv.DictReader(open(tmp_path / "montecarlo.csv")))
+    assert [int(float(r["case"])) for r in rows] == [0, 1, 2, 3]
+    for r in rows:
+        assert r["error"] == "" or "fmi2" in r["error"]
+        assert float(r["peak_tau1"]) <= 5.0 + 1e-12  # the default limit is applied
+    text = (tmp_path / "montecarlo.md").read_text()
+    assert "law 1" in text and "settled" in text
+    assert (tmp_path / "montecarlo_settling.png").stat().st_size > 1000
+    assert (tmp_path / "montecarlo_success_map.png").stat().st_size > 1000
