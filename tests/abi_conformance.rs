@@ -1149,3 +1149,38 @@ fn null_logger_callback_is_handled() {
         assert!(i.logs().is_empty());
     }
 }
+
+/// Finite inputs and parameters whose results overflow: fmi2GetReal never answers fmi2OK with
+/// inf or NaN (found by abi_fuzz: the controller gave s1 = inf at phi = f64::MAX with fmi2OK).
+#[test]
+fn overflowing_results_are_never_returned_as_ok() {
+    let c = controller();
+    let p = plant();
+    type Setup = Box<dyn Fn(&Instance)>;
+    let cases: Vec<(&'static Fmu, &str, Setup)> = vec![
+        (c, "phi = MAX", Box::new(|i: &Instance| assert_eq!(i.set_real(&[i.fmu.vr("phi")], &[f64::MAX]), OK))),
+        (c, "c1 = MAX", Box::new(|i: &Instance| assert_eq!(i.set_real(&[i.fmu.vr("c1")], &[f64::MAX]), OK))),
+        (
+            p,
+            "q0 = r0 = 1e308",
+            Box::new(|i: &Instance| assert_eq!(i.set_real(&[i.fmu.vr("q0"), i.fmu.vr("r0")], &[1e308, 1e308]), OK)),
+        ),
+    ];
+    for (fmu, what, setup) in cases {
+        let i = fmu.instance(&format!("{}-overflow", fmu.model));
+        setup(&i);
+        let _ = i.setup(0.0);
+        let _ = i.enter_init();
+        let _ = i.exit_init();
+        for vr in fmu.real_outputs() {
+            let n = i.log_len();
+            let (s, v) = i.get_real(&[vr]);
+            match s {
+                OK => assert!(v[0].is_finite(), "{}: {what}: fmi2GetReal({}) = {} with fmi2OK", fmu.model, fmu.vars[vr as usize].name, v[0]),
+                ERROR => i.assert_logged_since(n, ERROR, "fmi2GetReal"),
+                other => panic!("{}: {what}: fmi2GetReal returned {}", fmu.model, status_name(other)),
+            }
+        }
+        assert_eq!(i.reset(), OK);
+    }
+}

@@ -157,8 +157,15 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
-        let s = self.prepare_get("fmi2GetReal", vrs, VarType::Real);
+        const F: &str = "fmi2GetReal";
+        let s = self.prepare_get(F, vrs, VarType::Real);
         if s == fmi2OK {
+            // fmi2OK promises usable numbers: a model that evaluated to inf or NaN at finite
+            // inputs and parameters (e.g. an overflow) is refused rather than passed on.
+            if let Some(&vr) = vrs.iter().find(|&&vr| !self.values.real_at(vr).is_finite()) {
+                let (name, x) = (M::DESCRIPTION.variables[vr as usize].name, self.values.real_at(vr));
+                return self.fail(format_args!("{F}: {name} = {x} is not finite at these inputs and parameters"));
+            }
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = self.values.real_at(vr);
             }
