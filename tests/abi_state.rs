@@ -275,6 +275,19 @@ fn states_of_the_other_fmu_are_rejected() {
     let crc = crc32(&forged);
     forged.extend(crc.to_le_bytes());
     assert_rejected(&ip, &forged, "a re-sealed garbage payload");
+    // A well-formed state whose GUID was changed (and the CRC fixed up): the GUID check alone
+    // must refuse it.
+    for (i, good) in [(&ip, &bp), (&ic, &bc)] {
+        let mut b = good.to_vec();
+        let g = 17 + 1; // first GUID character after '{' (postcard: length byte at 16)
+        assert_eq!(b[17], b'{');
+        b[g] = if b[g] == b'0' { b'1' } else { b'0' };
+        let n = b.len() - 4;
+        let crc = crc32(&b[..n]);
+        b[n..].copy_from_slice(&crc.to_le_bytes());
+        assert_rejected(i, &b, "a state with another GUID");
+        assert!(i.logs().iter().any(|e| e.message.contains("GUID")), "{:?}", i.logs());
+    }
     // A state pointer of the other FMU is refused by fmi2SetFMUstate (not dereferenced).
     let mut sc = ic.new_state();
     let k = ip.log_len();

@@ -712,6 +712,11 @@ impl Loop {
     /// Two initialized instances (names `<tag>-plant`, `<tag>-ctrl`); `setup` may set parameters
     /// or references before initialization.
     pub fn new(tag: &str) -> Loop {
+        Loop::with(tag, |_, _| {})
+    }
+
+    /// As [`Loop::new`], with `setup(plant, controller)` called before initialization.
+    pub fn with(tag: &str, setup: impl FnOnce(&Instance, &Instance)) -> Loop {
         let (p, c) = (plant(), controller());
         let l = Loop {
             plant: p.instance(&format!("{tag}-plant")),
@@ -724,6 +729,7 @@ impl Loop {
             rec_plant: p.real_outputs(),
             rec_ctrl: c.real_outputs(),
         };
+        setup(&l.plant, &l.ctrl);
         l.init();
         l
     }
