@@ -120,6 +120,8 @@ pub struct State {
 /// How finely one communication step is cut: no substep turns the body or the sleeve by more
 /// than this many radians (the RK4 local error then stays far below 1e-9).
 pub const MAX_TURN_PER_SUBSTEP: f64 = 0.01;
+/// Substeps between recoveries of the Euler angles (at most 1 rad of turn between two).
+pub const EULER_EVERY: u64 = 100;
 /// A step needing more substeps than this is refused (fmi2Discard) rather than run for minutes.
 pub const MAX_SUBSTEPS: u64 = 1_000_000;
 
@@ -187,8 +189,22 @@ impl State {
         }
     }
 
-    /// One classic RK4 step of eq. (28) in quaternion form, inputs held.
+    /// One classic RK4 step of eq. (28) in quaternion form, inputs held, Euler angles updated.
     pub fn rk4(&self, u: &Inputs, k: &Gains, h: f64) -> State {
+        let mut s = self.rk4_attitude(u, k, h);
+        s.update_euler();
+        s
+    }
+
+    /// Recovers the continuous Euler angles from the quaternion, nearest the last ones. Correct as
+    /// long as the body turned by less than pi since they were last updated.
+    pub fn update_euler(&mut self) {
+        let [w, i, j, k] = self.quat;
+        self.euler = continuous_euler(&Quaternion::new(w, i, j, k), &self.euler);
+    }
+
+    /// One RK4 step; `euler` is left as it was.
+    fn rk4_attitude(&self, u: &Inputs, k: &Gains, h: f64) -> State {
         let q0 = Quaternion::new(self.quat[0], self.quat[1], self.quat[2], self.quat[3]);
         let w0 = Vector3::from(self.omega);
         let (z0, a0) = (self.z7, self.alpha);
@@ -208,16 +224,21 @@ impl State {
             omega: omega.into(),
             z7: z0 + (k1.z7 + 2.0 * k2.z7 + 2.0 * k3.z7 + k4.z7) * s,
             alpha: a0 + (k1.alpha + 2.0 * k2.alpha + 2.0 * k3.alpha + k4.alpha) * s,
-            euler: continuous_euler(&quat, &self.euler),
+            euler: self.euler,
         }
     }
 
-    /// Advances by h in `n` equal RK4 substeps.
+    /// Advances by h in `n` equal RK4 substeps. Each substep turns the body by at most
+    /// [`MAX_TURN_PER_SUBSTEP`] (see [`State::substeps`]), so up to [`EULER_EVERY`] substeps
+    /// turn it by less than 1 rad and the Euler angles need recovering only at the end.
     pub fn advance(&self, u: &Inputs, k: &Gains, h: f64, n: u64) -> State {
         let hs = h / n as f64;
         let mut s = *self;
-        for _ in 0..n {
-            s = s.rk4(u, k, hs);
+        for i in 1..=n {
+            s = s.rk4_attitude(u, k, hs);
+            if i % EULER_EVERY == 0 || i == n {
+                s.update_euler();
+            }
         }
         s
     }
