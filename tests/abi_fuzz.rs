@@ -6,7 +6,7 @@
 //! Checked after every call: no crash; only legal status codes (0..=4, never fmi2Pending);
 //! Real values finite after any fmi2OK fmi2GetReal; every fmi2Error and fmi2Discard comes with a
 //! log line of that status. Seeded and reproducible: ABI_FUZZ_SEED (default fixed),
-//! ABI_FUZZ_CASES (default 300 instances per FMU), ABI_FUZZ_CALLS (default 60 calls each).
+//! ABI_FUZZ_CASES (default 1500 instances per FMU), ABI_FUZZ_CALLS (default 80 calls each).
 
 mod common;
 use common::*;
@@ -28,6 +28,9 @@ struct Case<'f> {
     /// Pointers `a` freed (stale), and states of `b`.
     stale: Vec<FmuState>,
     foreign: Vec<FmuState>,
+    /// Pick freed pointers too. Off where exact reproducibility is checked: the allocator may
+    /// hand a freed address out again, and whether it does depends on the heap's history.
+    use_stale: bool,
     buffers: Vec<(Vec<u8>, f64)>,
     /// The FMU's time as far as the master knows it.
     t: f64,
@@ -115,7 +118,7 @@ impl<'f> Case<'f> {
     fn state_ptr(&mut self) -> FmuState {
         match self.rng.below(8) {
             0 => null_mut(),
-            1 if !self.stale.is_empty() => *self.rng.pick(&self.stale),
+            1 if self.use_stale && !self.stale.is_empty() => *self.rng.pick(&self.stale),
             2 if !self.foreign.is_empty() => *self.rng.pick(&self.foreign),
             3 => 0x1000 as FmuState,
             _ if !self.live.is_empty() => self.rng.pick(&self.live).0,
@@ -139,6 +142,12 @@ impl<'f> Case<'f> {
             }
             _ => base,
         }
+    }
+
+    /// A state pointer handed out: live (and no longer stale, if the address was reused).
+    fn issued(&mut self, p: FmuState, t: f64) {
+        self.stale.retain(|q| *q != p);
+        self.live.push((p, t));
     }
 
     fn forget(&mut self, p: FmuState) {
@@ -247,7 +256,7 @@ impl<'f> Case<'f> {
                 let was = slot;
                 let r = self.a.get_state(&mut slot);
                 if r == OK && was.is_null() {
-                    self.live.push((slot, self.t));
+                    self.issued(slot, self.t);
                 } else if r == OK {
                     if let Some(e) = self.live.iter_mut().find(|(q, _)| *q == slot) {
                         e.1 = self.t;
@@ -303,7 +312,7 @@ impl<'f> Case<'f> {
                 let r = self.a.deserialize(&bytes, &mut slot);
                 if r == OK && was.is_null() {
                     let t = self.buffers.iter().find(|(b, _)| *b == bytes).map_or(f64::NAN, |e| e.1);
-                    self.live.push((slot, t));
+                    self.issued(slot, t);
                 }
                 ("fmi2DeSerializeFMUstate", r)
             }
@@ -357,6 +366,9 @@ impl<'f> Case<'f> {
             let ctx = || self.trace[self.trace.len().saturating_sub(25)..].join("\n  ");
             assert!((0..=4).contains(&r), "{}: {func} returned {r}; last calls:\n  {}", self.fmu.model, ctx());
             assert_ne!(r, PENDING);
+            // Stricter than the standard, as docs/guarantees.md promises: warnings are only
+            // logged, fmi2Fatal is never needed.
+            assert!(matches!(r, OK | DISCARD | ERROR), "{}: {func} returned {}; last calls:\n  {}", self.fmu.model, status_name(r), ctx());
             if r == ERROR || r == DISCARD {
                 let since = self.a.sink.since(n);
                 assert!(
@@ -410,8 +422,8 @@ impl<'f> Case<'f> {
 #[test]
 fn random_call_sequences_on_both_fmus() {
     let seed = env_u64("ABI_FUZZ_SEED", 0x5eed_2024);
-    let cases = env_u64("ABI_FUZZ_CASES", 300);
-    let calls = env_u64("ABI_FUZZ_CALLS", 60);
+    let cases = env_u64("ABI_FUZZ_CASES", 1500);
+    let calls = env_u64("ABI_FUZZ_CALLS", 80);
     let started = std::time::Instant::now();
     let mut total = [0u64; 5];
     let mut stats = Stats::default();
@@ -441,6 +453,7 @@ fn random_call_sequences_on_both_fmus() {
                 live: Vec::new(),
                 stale: Vec::new(),
                 foreign,
+                use_stale: true,
                 buffers: Vec::new(),
                 t: 0.0,
                 trace: vec![format!("case seed {case_seed:#x} ({})", fmu.model)],
@@ -482,7 +495,8 @@ fn random_call_sequences_on_both_fmus() {
     assert!(stats.discards > 10 * scale, "too few discarded steps: {stats:?}");
 }
 
-/// Deterministic: the same seed gives the same sequence of statuses.
+/// Deterministic: the same seed gives the same sequence of calls and statuses (with freed
+/// pointers left out, see `use_stale`).
 #[test]
 fn fuzz_is_reproducible() {
     let run = || {
@@ -502,6 +516,7 @@ fn fuzz_is_reproducible() {
                 live: Vec::new(),
                 stale: Vec::new(),
                 foreign: Vec::new(),
+                use_stale: false,
                 buffers: Vec::new(),
                 t: 0.0,
                 trace: Vec::new(),

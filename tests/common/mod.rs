@@ -158,9 +158,7 @@ pub struct Fmu {
     pub vars: Vec<Var>,
     pub categories: Vec<String>,
     pub api: Api,
-    pub so_path: PathBuf,
     _lib: Library,
-    _dir: tempfile::TempDir,
 }
 
 pub fn fmu_dir() -> PathBuf {
@@ -194,6 +192,9 @@ fn load(model: &'static str) -> Fmu {
     let (guid, vars, categories) = parse_description(&xml);
     // SAFETY: loading the FMU's library runs no initializers beyond Rust's own.
     let lib = unsafe { Library::new(&so_path) }.unwrap_or_else(|e| panic!("dlopen {}: {e}", so_path.display()));
+    // The mapping outlives the file: remove the copy now (the Fmu lives in a static that is
+    // never dropped, so nothing else would).
+    drop(dir);
     macro_rules! sym {
         ($name:literal) => {
             // SAFETY: the type is the one fmi2FunctionTypes.h declares for this name.
@@ -243,9 +244,7 @@ fn load(model: &'static str) -> Fmu {
         vars,
         categories,
         api,
-        so_path,
         _lib: lib,
-        _dir: dir,
     }
 }
 
