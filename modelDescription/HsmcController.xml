@@ -90,16 +90,16 @@
       description="Short-axis torque, eq. (50)">
       <Real unit="N.m"/></ScalarVariable>
     <ScalarVariable name="s1" valueReference="12" causality="output" variability="continuous" initial="calculated"
-      description="Sliding variable s1 = c1 e1 + e1', eq. (52)">
+      description="Sliding variable s1 = c1 e1 + e1', eq. (52); law 2: the surface of the active phase (L7)">
       <Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="s2" valueReference="13" causality="output" variability="continuous" initial="calculated"
-      description="Sliding variable s2 = c2 e2 + e2', eq. (35)">
+      description="Sliding variable s2 = c2 e2 + e2', eq. (35); law 2: tilt surface Sy (L9)">
       <Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="s3" valueReference="14" causality="output" variability="continuous" initial="calculated"
-      description="Sliding variable s3 = c3 e3 + e3', eq. (35)">
+      description="Sliding variable s3 = c3 e3 + e3', eq. (35); law 2: tilt surface Sz (L9)">
       <Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="S" valueReference="15" causality="output" variability="continuous" initial="calculated"
-      description="Second-layer surface S = C s2 + s3, eq. (43)">
+      description="Second-layer surface S = C s2 + s3, eq. (43); law 2: |(Sy, Sz)|">
       <Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="c1" valueReference="16" causality="parameter" variability="tunable" initial="exact"
       description="Surface slope c1, eq. (52); paper Section 6">
@@ -141,14 +141,50 @@
       description="0 = sgn as printed, eq. (39); &gt; 0 = sat(s / boundary_layer)">
       <Real unit="rad/s" start="0" min="0"/></ScalarVariable>
     <ScalarVariable name="tau1_max" valueReference="29" causality="parameter" variability="tunable" initial="exact"
-      description="Saturation of |tau1|">
+      description="Saturation of |tau1| (law 2 also plans with it)">
       <Real unit="N.m" start="1e9" min="0"/></ScalarVariable>
     <ScalarVariable name="tau2_max" valueReference="30" causality="parameter" variability="tunable" initial="exact"
-      description="Saturation of |tau2|">
+      description="Saturation of |tau2| (law 2 also plans with it)">
       <Real unit="N.m" start="1e9" min="0"/></ScalarVariable>
     <ScalarVariable name="law" valueReference="31" causality="parameter" variability="fixed" initial="exact"
-      description="Control law: 0 = eqs. (50), (57) as printed; 1 = the same with f2 corrected (cos theta) (2, the working law, is not available yet)">
-      <Integer start="0" min="0" max="1"/></ScalarVariable>
+      description="Control law: 0 = eqs. (50), (57) as printed; 1 = the same with f2 corrected (cos theta); 2 = the sequenced sliding-mode law of docs/law2.md">
+      <Integer start="0" min="0" max="2"/></ScalarVariable>
+    <ScalarVariable name="law2_k4" valueReference="32" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: the controller's k4 = 1/(I2x + I3x), eq. (26), for its sleeve observer (L5)">
+      <Real unit="1/(kg.m2)" start="5.0" min="1e-9"/></ScalarVariable>
+    <ScalarVariable name="law2_acc_cap" valueReference="33" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: cap on the design accelerations (L8)">
+      <Real unit="rad/s2" start="150" min="1e-9"/></ScalarVariable>
+    <ScalarVariable name="law2_rho" valueReference="34" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: share of each acceleration budget in the braking surfaces (L6), (L7)">
+      <Real unit="1" start="0.6" min="0.01" max="0.99"/></ScalarVariable>
+    <ScalarVariable name="law2_c_tilt" valueReference="35" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: slope of the tilt surface near zero (L9)">
+      <Real unit="1/s" start="8" min="1e-9"/></ScalarVariable>
+    <ScalarVariable name="law2_c_orient" valueReference="36" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: slope of the sleeve-steering surface (L14)">
+      <Real unit="1/s" start="20" min="1e-9"/></ScalarVariable>
+    <ScalarVariable name="law2_c_roll" valueReference="37" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: slope of the roll surface (L15)">
+      <Real unit="1/s" start="12" min="1e-9"/></ScalarVariable>
+    <ScalarVariable name="law2_c_trim" valueReference="38" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: slope of the sleeve-trim surface in MOVE (L14b)">
+      <Real unit="1/s" start="10" min="1e-9"/></ScalarVariable>
+    <ScalarVariable name="law2_k_reach" valueReference="39" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: reaching rate inside the boundary layers (L7), (L10)">
+      <Real unit="1/s" start="25" min="1e-9"/></ScalarVariable>
+    <ScalarVariable name="law2_k_hold" valueReference="40" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: tilt-rate damping during ROLL (L13)">
+      <Real unit="1/s" start="6" min="0"/></ScalarVariable>
+    <ScalarVariable name="mode" valueReference="41" causality="output" variability="discrete" initial="calculated"
+      description="Law 2 phase (L11): 0 = orient the sleeve, 1 = move (tilt), 2 = roll; -1 under laws 0 and 1">
+      <Integer/></ScalarVariable>
+    <ScalarVariable name="tilt" valueReference="42" causality="output" variability="continuous" initial="calculated"
+      description="Law 2: tilt error gamma (L2), the angle between the body x axis and its target; 0 under laws 0 and 1">
+      <Real unit="rad"/></ScalarVariable>
+    <ScalarVariable name="roll_error" valueReference="43" causality="output" variability="continuous" initial="calculated"
+      description="Law 2: roll error chi about the body x axis (L4); 0 under laws 0 and 1">
+      <Real unit="rad"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
@@ -159,6 +195,9 @@
       <Unknown index="14" dependencies="1 2 3 4 5 6 7 8 9 10"/>
       <Unknown index="15" dependencies="1 2 3 4 5 6 7 8 9 10"/>
       <Unknown index="16" dependencies="1 2 3 4 5 6 7 8 9 10"/>
+      <Unknown index="42" dependencies="1 2 3 4 5 6 7 8 9 10"/>
+      <Unknown index="43" dependencies="1 2 3 4 5 6 7 8 9 10"/>
+      <Unknown index="44" dependencies="1 2 3 4 5 6 7 8 9 10"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="11"/>
@@ -167,6 +206,9 @@
       <Unknown index="14"/>
       <Unknown index="15"/>
       <Unknown index="16"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

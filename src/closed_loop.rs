@@ -1,10 +1,14 @@
-//! The plant and the controller wired directly in Rust (no FMI): the project's own closed loop,
+//! The plant and the controller wired directly in Rust (no C ABI): the project's own closed loop,
 //! the reference the FMU round trips are checked against. Sampled-data, Gauss-Seidel order as a
 //! co-simulation master runs it: at each communication point the controller reads the plant's
 //! outputs, the plant takes the controller's torques, then both step by h.
 
-use crate::hsmc::{law, Measurement, Output, Params};
-use crate::plant::{Gains, Inputs, State};
+use crate::fmi2::{Failure, Logger, Model, Phase, Values};
+use crate::hsmc::{Measurement, Output};
+use crate::models::hsmc_controller::{self, md::vr as cv};
+use crate::models::spherical_robot::{self, md::vr as pv};
+use crate::models::HsmcController;
+use crate::plant::{Gains, Inputs, SleeveModel, State};
 
 /// One communication point: what the controller measured and what it commanded.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -30,8 +34,8 @@ impl Sample {
 pub struct Scenario {
     pub start: State,
     pub plant: Gains,
-    pub law: Params,
-    pub reference: [f64; 3],
+    /// The controller's variables (its XML start values with any changes): law, gains, references.
+    pub controller: Values,
     pub h: f64,
     pub t_end: f64,
     /// Disturbance accelerations d1..d3 (eq. 31) held over each step.
@@ -43,32 +47,46 @@ fn no_disturbance(_: f64) -> [f64; 3] {
 }
 
 impl Scenario {
-    /// The paper's scenario (Section 6): start (pi/2, pi/4, pi/4) at rest, target (pi/6, pi/3,
-    /// pi/2), the published gains, plant with the estimated inertias of findings.md.
-    pub fn paper(law: Params, plant: Gains, h: f64, t_end: f64) -> Self {
-        use std::f64::consts::PI;
+    /// The paper's scenario (Section 6) under `law`: the plant's and the controller's start values
+    /// from their XML, i.e. start (pi/2, pi/4, pi/4) at rest, target (pi/6, pi/3, pi/2), the
+    /// published gains, and the estimated inertias of findings.md.
+    pub fn paper(law: i32, h: f64, t_end: f64) -> Self {
+        let pv = Values::from_start(&spherical_robot::md::DESCRIPTION);
+        let mut controller = Values::from_start(&hsmc_controller::md::DESCRIPTION);
+        controller[cv::law] = law;
         Scenario {
-            start: State::new([PI / 2.0, PI / 4.0, PI / 4.0], [0.0; 3], 0.0, 0.0), // Section 6
-            plant,
-            law,
-            reference: [PI / 6.0, PI / 3.0, PI / 2.0], // Section 6
+            start: State::new([pv[pv::phi0], pv[pv::theta0], pv[pv::psi0]], [pv[pv::p0], pv[pv::q0], pv[pv::r0]],
+                pv[pv::omega_sleeve0], pv[pv::alpha0]),
+            plant: Gains::from_inertias(pv[pv::I1x], pv[pv::I1y], pv[pv::I2x], pv[pv::I2y], pv[pv::I3x], SleeveModel::Published),
+            controller,
             h,
             t_end,
             disturbance: no_disturbance,
         }
     }
 
-    /// Runs until t_end (or until the state stops being finite). Samples at every communication point.
-    pub fn run(&self) -> Vec<Sample> {
+    /// Runs until t_end (or until the state stops being finite). Samples at every communication
+    /// point. The controller runs as the FMU runs it (its Model implementation, in process).
+    pub fn run(&self) -> Result<Vec<Sample>, Failure> {
+        // SAFETY: no callbacks, no instance name: a logger that logs nothing.
+        let log = unsafe { Logger::new(None, std::ptr::null(), &[], false) };
         let n = (self.t_end / self.h).round() as u64;
         let mut out = Vec::with_capacity(n as usize + 1);
         let mut x = self.start;
+        let mut c = self.controller.clone();
+        let mut ctrl = HsmcController::new();
+        let sense = |c: &mut Values, x: &State| {
+            let m = Measurement { phi: x.euler[0], theta: x.euler[1], psi: x.euler[2], p: x.omega[0], q: x.omega[1], r: x.omega[2], alpha: x.alpha };
+            (c[cv::phi], c[cv::theta], c[cv::psi], c[cv::p], c[cv::q], c[cv::r], c[cv::alpha]) = (m.phi, m.theta, m.psi, m.p, m.q, m.r, m.alpha);
+            m
+        };
+        sense(&mut c, &x);
+        ctrl.exit_initialization(&mut c, &log)?;
         for i in 0..=n {
             let t = i as f64 * self.h;
-            let [phi, theta, psi] = x.euler;
-            let [p, q, r] = x.omega;
-            let m = Measurement { phi, theta, psi, p, q, r, alpha: x.alpha };
-            let u = law(&m, &self.reference, &self.law);
+            let m = sense(&mut c, &x);
+            ctrl.calculate(&mut c, Phase::Stepping, &log)?;
+            let u = Output { tau1: c[cv::tau1], tau2: c[cv::tau2], s1: c[cv::s1], s2: c[cv::s2], s3: c[cv::s3], big_s: c[cv::S], ..Default::default() };
             out.push(Sample { t, x: m, u });
             if i == n {
                 break;
@@ -80,8 +98,8 @@ impl Scenario {
                 break;
             }
             x = next;
+            ctrl.do_step(&mut c, t, self.h, &log)?;
         }
-        out
+        Ok(out)
     }
 }
-

@@ -9,5 +9,6 @@
 pub mod closed_loop;
 pub mod fmi2;
 pub mod hsmc;
+pub mod law2;
 pub mod models;
 pub mod plant;

@@ -671,7 +671,10 @@ fn tunable_controller_parameters_are_settable_after_initialization() {
         let i = c.instance(&format!("tunable-{}", v.name));
         i.init();
         assert_eq!(i.do_step(0.0, 1e-3), OK);
-        assert_eq!(i.set_real(&[v.vr], &[v.good_value() * 1.5 + 0.1]), OK, "{}: {:?}", v.name, i.logs());
+        // A different value, inside the variable's declared range.
+        let x = (v.good_value() * 1.5 + 0.1).min(v.max);
+        assert_ne!(x, v.good_value(), "{}", v.name);
+        assert_eq!(i.set_real(&[v.vr], &[x]), OK, "{}: {:?}", v.name, i.logs());
         assert_eq!(i.do_step(1e-3, 1e-3), OK, "{}: {:?}", v.name, i.logs());
         assert!(i.reals(&c.real_outputs()).iter().all(|x| x.is_finite()));
     }

@@ -7,10 +7,8 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::traits::FmiStatus;
 use spherical_hsmc::closed_loop::{Sample, Scenario};
-use spherical_hsmc::fmi2::Values;
 use spherical_hsmc::hsmc::{Measurement, Output};
 use spherical_hsmc::models::{hsmc_controller, spherical_robot};
-use spherical_hsmc::plant::{Gains, SleeveModel};
 use std::path::PathBuf;
 
 use hsmc_controller::md::vr as cv;
@@ -69,11 +67,7 @@ impl Loop {
 }
 
 fn rust_loop(law: i32, t_end: f64) -> Vec<Sample> {
-    let v = Values::from_start(&spherical_robot::md::DESCRIPTION);
-    let plant = Gains::from_inertias(v[pv::I1x], v[pv::I1y], v[pv::I2x], v[pv::I2y], v[pv::I3x], SleeveModel::Published);
-    let mut c = Values::from_start(&hsmc_controller::md::DESCRIPTION);
-    c[cv::law] = law;
-    Scenario::paper(hsmc_controller::params(&c), plant, 1e-3, t_end).run()
+    Scenario::paper(law, 1e-3, t_end).run().expect("rust loop")
 }
 
 fn bits(s: &Sample) -> Vec<u64> {
@@ -82,7 +76,7 @@ fn bits(s: &Sample) -> Vec<u64> {
 
 #[test]
 fn importer_loop_is_bit_identical_to_the_rust_loop() {
-    for law in [0, 1] {
+    for law in [0, 1, 2] {
         let reference = rust_loop(law, 0.5);
         let mut lp = Loop::new(law);
         for (i, want) in reference.iter().enumerate().take(500) {

@@ -1,7 +1,12 @@
 //! HsmcController: the attitude laws behind the FMI layer. Variables: modelDescription/HsmcController.xml.
+//!
+//! Laws 0 and 1 (eqs. 50, 57) are static: the outputs follow the inputs. Law 2 (src/law2.rs) is
+//! sampled-data with memory: at each communication point the law is evaluated with the time since
+//! the previous point, and its new memory is committed by fmi2DoStep.
 
 use crate::fmi2::{Failure, Logger, Model, ModelDescription, ModelResult, Phase, Values};
 use crate::hsmc::{law, Measurement, Params, F2};
+use crate::law2;
 use serde::{Deserialize, Serialize};
 
 /// Generated from modelDescription/HsmcController.xml.
@@ -10,14 +15,24 @@ pub mod md {
 }
 use md::vr;
 
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+/// The time law 2 assumes since a previous sample before the first step (the XML's stepSize);
+/// the first evaluation does not depend on it (nothing to predict, zero innovation).
+const FIRST_STEP: f64 = 1e-3;
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct HsmcController {
     /// Inside a singular episode (regularized denominator): logged once when it starts.
     singular: bool,
     saturated: bool,
+    /// Law 2's memory at the last communication point (None before initialization ends).
+    law2: Option<law2::Internal>,
+    /// Law 2's memory after the evaluation at the current point, committed by doStep.
+    law2_next: Option<law2::Internal>,
+    /// Time since the previous communication point.
+    h_prev: f64,
 }
 
-/// The law's parameters from the variable store.
+/// The paper law's parameters from the variable store.
 pub fn params(v: &Values) -> Params {
     Params {
         c1: v[vr::c1],
@@ -39,6 +54,26 @@ pub fn params(v: &Values) -> Params {
     }
 }
 
+/// Law 2's parameters: the exposed ones from the variable store, the thresholds as defaults.
+pub fn law2_params(v: &Values) -> law2::Params {
+    law2::Params {
+        k1: v[vr::k1],
+        k2: v[vr::k2],
+        k4: v[vr::law2_k4],
+        tau1_max: v[vr::tau1_max],
+        tau2_max: v[vr::tau2_max],
+        acc_cap: v[vr::law2_acc_cap],
+        rho: v[vr::law2_rho],
+        c_t: v[vr::law2_c_tilt],
+        c_a: v[vr::law2_c_orient],
+        c_r: v[vr::law2_c_roll],
+        c_m: v[vr::law2_c_trim],
+        k_s: v[vr::law2_k_reach],
+        k_hold: v[vr::law2_k_hold],
+        ..law2::Params::default()
+    }
+}
+
 pub fn measurement(v: &Values) -> Measurement {
     Measurement {
         phi: v[vr::phi],
@@ -51,22 +86,13 @@ pub fn measurement(v: &Values) -> Measurement {
     }
 }
 
-impl Model for HsmcController {
-    const DESCRIPTION: &'static ModelDescription = &md::DESCRIPTION;
+fn reference(v: &Values) -> [f64; 3] {
+    [v[vr::phi_ref], v[vr::theta_ref], v[vr::psi_ref]]
+}
 
-    fn new() -> Self {
-        HsmcController::default()
-    }
-
-    fn calculate(&mut self, v: &mut Values, _phase: Phase, log: &Logger) -> ModelResult {
-        let reference = [v[vr::phi_ref], v[vr::theta_ref], v[vr::psi_ref]];
-        let out = law(&measurement(v), &reference, &params(v));
-        if !(out.tau1.is_finite() && out.tau2.is_finite()) {
-            return Err(Failure::Error(format!(
-                "the law gave non-finite torques (tau1 = {}, tau2 = {}) at these inputs",
-                out.tau1, out.tau2
-            )));
-        }
+impl HsmcController {
+    fn paper_law(&mut self, v: &mut Values, log: &Logger) -> ModelResult {
+        let out = law(&measurement(v), &reference(v), &params(v));
         if out.singular && !self.singular {
             log.warning(format_args!(
                 "C F2 + F3 or cos(theta) is near zero at theta = {}, alpha = {}: the law is regularized and the torques clipped until it clears",
@@ -84,15 +110,65 @@ impl Model for HsmcController {
         v[vr::s2] = out.s2;
         v[vr::s3] = out.s3;
         v[vr::S] = out.big_s;
+        v[vr::mode] = -1;
+        v[vr::tilt] = 0.0;
+        v[vr::roll_error] = 0.0;
         Ok(())
     }
 
-    fn exit_initialization(&mut self, _v: &mut Values, _log: &Logger) -> ModelResult {
+    fn sequenced_law(&mut self, v: &mut Values) -> ModelResult {
+        let m = measurement(v);
+        let memory = self.law2.unwrap_or_else(|| law2::Internal::new(m.alpha));
+        let x = law2::Inputs { phi: m.phi, theta: m.theta, psi: m.psi, p: m.p, q: m.q, r: m.r, alpha: m.alpha, reference: reference(v) };
+        let (out, next) = law2::step(&law2_params(v), &memory, &x, self.h_prev);
+        self.law2_next = Some(next);
+        v[vr::tau1] = out.tau1;
+        v[vr::tau2] = out.tau2;
+        v[vr::s1] = out.s1;
+        v[vr::s2] = out.sy;
+        v[vr::s3] = out.sz;
+        v[vr::S] = out.sy.hypot(out.sz);
+        v[vr::mode] = out.mode;
+        v[vr::tilt] = out.gamma;
+        v[vr::roll_error] = out.chi;
+        Ok(())
+    }
+}
+
+impl Model for HsmcController {
+    const DESCRIPTION: &'static ModelDescription = &md::DESCRIPTION;
+
+    fn new() -> Self {
+        HsmcController { singular: false, saturated: false, law2: None, law2_next: None, h_prev: FIRST_STEP }
+    }
+
+    fn calculate(&mut self, v: &mut Values, _phase: Phase, log: &Logger) -> ModelResult {
+        if v[vr::law] == 2 {
+            self.sequenced_law(v)?;
+        } else {
+            self.paper_law(v, log)?;
+        }
+        if !(v[vr::tau1].is_finite() && v[vr::tau2].is_finite()) {
+            return Err(Failure::Error(format!(
+                "the law gave non-finite torques (tau1 = {}, tau2 = {}) at these inputs",
+                v[vr::tau1], v[vr::tau2]
+            )));
+        }
         Ok(())
     }
 
-    fn do_step(&mut self, _v: &mut Values, _time: f64, _h: f64, _log: &Logger) -> ModelResult {
-        // Laws 0 and 1 are static: outputs follow the inputs (direct feedthrough).
+    fn exit_initialization(&mut self, v: &mut Values, _log: &Logger) -> ModelResult {
+        self.law2 = (v[vr::law] == 2).then(|| law2::Internal::new(v[vr::alpha]));
+        self.h_prev = FIRST_STEP;
+        Ok(())
+    }
+
+    fn do_step(&mut self, v: &mut Values, _time: f64, h: f64, _log: &Logger) -> ModelResult {
+        // The layer has evaluated the law at this point's inputs (outputs are fresh before a step).
+        if v[vr::law] == 2 {
+            self.law2 = self.law2_next;
+        }
+        self.h_prev = h;
         Ok(())
     }
 }

@@ -180,7 +180,10 @@ def test_controller_reference_matches_eqs_50_57(fmu_dir):
     tau2 = np.clip(tau2, -st["tau2_max"], st["tau2_max"])
     tau1 = -(p1p * _sgn(s1, bl) + p2p * s1 + c1 * e12 + f1 + F1 * tau2) / k1  # eq. (57)
     tau1 = np.clip(tau1, -st["tau1_max"], st["tau1_max"])
-    model = {"tau1": tau1, "tau2": tau2, "s1": s1, "s2": s2, "s3": s3, "S": S}
+    zero = np.zeros_like(tau1)
+    # Law 2's diagnostics read -1 (mode) and 0 (tilt, roll error) under laws 0 and 1.
+    model = {"tau1": tau1, "tau2": tau2, "s1": s1, "s2": s2, "s3": s3, "S": S,
+             "mode": zero - 1, "tilt": zero, "roll_error": zero}
     assert set(ref.dtype.names[1:]) == set(model)
     for name in model:
         _close(name, model[name], ref[name], opts["RelTol"])

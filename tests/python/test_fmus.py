@@ -105,7 +105,7 @@ def test_controller_alone_matches_eqs_50_57(controller_fmu, law):
             assert res[n][0] == pytest.approx(w, rel=1e-9, abs=1e-9), n
 
 
-@pytest.mark.parametrize("law", [0, 1])
+@pytest.mark.parametrize("law", [0, 1, 2])
 def test_closed_loop_matches_rust_closed_loop(plant_fmu, controller_fmu, reference_dir, law):
     """fmpy driving both FMUs reproduces the project's own Rust loop (same arithmetic: bit for
     bit is expected; 1e-9 allows for nothing but the CSV's decimal round trip)."""

@@ -1,0 +1,370 @@
+//! Law 2: a sequenced, smooth sliding-mode attitude law that brings all three angles to their
+//! targets, where eqs. (50), (57) only drive S = C s2 + s3 to zero. Derivation, numbered
+//! equations (L1)-(L15) and measured performance: docs/law2.md. Tags below name those equations.
+//!
+//! The error is split, in the body frame, into a tilt (rotation by gamma about an axis n in the
+//! body y-z plane) followed by a roll chi about the body x axis: R_ref = R Rot(n, gamma) Rx(chi).
+//! tau2 pushes (q, r) along u = (cos alpha, sin alpha) only; tau1 spins shell and sleeve, turning
+//! both the body (roll) and alpha. Three modes:
+//! - ORIENT: tau1 steers alpha onto the tilt axis (branch mod pi planned); tau2 only damps.
+//! - MOVE:   tau2 removes the tilt as an eigen-axis rotation; tau1 holds alpha (small trim).
+//! - ROLL:   tau1 removes chi; tau2 only damps; back to ORIENT if the tilt drifts out.
+//!
+//! A sampled-data law: [`step`] is evaluated once per communication point with the time since the
+//! previous one; its whole memory is [`Internal`] (part of the FMU state).
+
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{PI, TAU};
+
+pub const MODE_ORIENT: i32 = 0;
+pub const MODE_MOVE: i32 = 1;
+pub const MODE_ROLL: i32 = 2;
+
+/// The law's parameters (rad, s, N.m). Defaults: docs/law2.md, section 5.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    /// The controller's model of the plant: p' = k1 tau1, (q, r)' = k2 tau2 u, z7' = -2 k4 tau1 (eq. 28).
+    pub k1: f64,
+    pub k2: f64,
+    pub k4: f64,
+    /// Torque limits the law plans with (and clips to).
+    pub tau1_max: f64,
+    pub tau2_max: f64,
+    /// Cap on the design accelerations [rad/s2] (binds when the torque limits are large).
+    pub acc_cap: f64,
+    /// Share of each acceleration budget built into the braking surfaces (L6); the rest reaches.
+    pub rho: f64,
+    /// Surface slopes near zero [1/s]: tilt, alpha orient, roll, alpha trim.
+    pub c_t: f64,
+    pub c_a: f64,
+    pub c_r: f64,
+    pub c_m: f64,
+    /// Reaching rate inside the boundary layers [1/s].
+    pub k_s: f64,
+    /// Tilt-rate damping during ROLL [1/s].
+    pub k_hold: f64,
+    /// MOVE -> ROLL below this tilt [rad] and tilt rate [rad/s].
+    pub eps_in: f64,
+    pub v_in: f64,
+    /// After the roll, re-touch a tilt above this [rad]; ROLL -> ORIENT above eps_out [rad].
+    pub eps_fine: f64,
+    pub eps_out: f64,
+    /// Horizon of the drift prediction that triggers a touch-up [s].
+    pub t_pred: f64,
+    /// Roll error regarded as done [rad].
+    pub chi_done: f64,
+    /// ORIENT -> MOVE below this alignment error [rad] and its rate [rad/s].
+    pub al_in: f64,
+    pub dal_in: f64,
+    /// Below this demand [rad/s2] the alpha target is frozen.
+    pub a_min: f64,
+    /// Bandwidth of the filter on the alpha target's rate [rad/s].
+    pub rate_w: f64,
+    /// Bandwidth of the observer of alpha' = p + z7 [rad/s] (z7 is not measured).
+    pub obs_w: f64,
+    /// Largest trim of u away from the move axis [rad], and its regularization [rad/s2].
+    pub trim_max: f64,
+    pub a_floor: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            k1: 1.0 / 0.27, // eq. (26) with the estimated inertias (findings.md)
+            k2: 1.0 / 0.375,
+            k4: 5.0,
+            tau1_max: 5.0, // estimated motor limits (findings.md)
+            tau2_max: 10.0,
+            acc_cap: 150.0,
+            rho: 0.6,
+            c_t: 8.0,
+            c_a: 20.0,
+            c_r: 12.0,
+            c_m: 10.0,
+            k_s: 25.0,
+            k_hold: 6.0,
+            eps_in: 0.004,
+            v_in: 0.005,
+            eps_fine: 0.012,
+            eps_out: 0.015,
+            t_pred: 2.0,
+            chi_done: 0.003,
+            al_in: 0.005,
+            dal_in: 0.05,
+            a_min: 0.3,
+            rate_w: 100.0,
+            obs_w: 60.0,
+            trim_max: 0.1,
+            a_floor: 2.0,
+        }
+    }
+}
+
+/// The law's whole memory: 2 integers, 5 floats.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Internal {
+    pub mode: i32,
+    /// 1: the alpha target must be (re)planned.
+    pub fresh: i32,
+    /// Observer of the sleeve angle (unwrapped) and of alpha' = p + z7.
+    pub alpha_hat: f64,
+    pub dalpha_hat: f64,
+    /// Unwrapped alpha target and the filtered non-roll rate nu of it.
+    pub alpha_d: f64,
+    pub dalpha_d: f64,
+    /// tau1 applied over the last step.
+    pub tau1_prev: f64,
+}
+
+impl Internal {
+    pub fn new(alpha0: f64) -> Self {
+        Internal { mode: MODE_ORIENT, fresh: 1, alpha_hat: alpha0, dalpha_hat: 0.0, alpha_d: alpha0, dalpha_d: 0.0, tau1_prev: 0.0 }
+    }
+}
+
+/// What the law measures and where it should go.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Inputs {
+    pub phi: f64,
+    pub theta: f64,
+    pub psi: f64,
+    pub p: f64,
+    pub q: f64,
+    pub r: f64,
+    pub alpha: f64,
+    pub reference: [f64; 3],
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Output {
+    pub tau1: f64,
+    pub tau2: f64,
+    pub mode: i32,
+    /// Tilt sliding vector (L9).
+    pub sy: f64,
+    pub sz: f64,
+    /// The scalar surface of the active mode (ORIENT: alpha; MOVE: alpha trim; ROLL: chi), (L7).
+    pub s1: f64,
+    /// Tilt angle gamma (L2) and roll error chi (L4).
+    pub gamma: f64,
+    pub chi: f64,
+}
+
+/// Wraps to [-pi, pi).
+fn wrap_pi(x: f64) -> f64 {
+    x - TAU * ((x + PI) / TAU).floor()
+}
+
+/// x + k pi closest to `to`.
+fn near_branch(x: f64, to: f64) -> f64 {
+    let d = x - to;
+    to + d - PI * (d / PI + 0.5).floor()
+}
+
+fn sat(x: f64) -> f64 {
+    x.clamp(-1.0, 1.0)
+}
+
+/// (L6) sigma(e) = c e / sqrt(1 + c^2 |e| / (2a)) and d sigma/de: slope c near 0, the braking
+/// curve sqrt(2 a |e|) sign(e) far out.
+fn sqrt_surface(e: f64, c: f64, a: f64) -> (f64, f64) {
+    let x = c * c * e.abs() / (2.0 * a);
+    let g = c / (1.0 + x).sqrt();
+    let dg = c * (1.0 + 0.5 * x) / ((1.0 + x) * (1.0 + x).sqrt());
+    (g * e, dg)
+}
+
+/// (L7) Smooth sliding law for e'' = v: s = e' + sigma(e), v = -sigma'(e) e' - a_r sat(s k_s / a_r).
+fn scalar_smc(e: f64, de: f64, c: f64, a_tot: f64, rho: f64, k_s: f64) -> (f64, f64) {
+    let (sig, dsig) = sqrt_surface(e, c, rho * a_tot);
+    let s = de + sig;
+    let a_r = (1.0 - rho) * a_tot;
+    (-dsig * de - a_r * sat(s * k_s / a_r), s)
+}
+
+/// (L1) Body-to-world rotation R = Rz(psi) Ry(theta) Rx(phi), row-major.
+fn rot_zyx(phi: f64, th: f64, psi: f64) -> [f64; 9] {
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = th.sin_cos();
+    let (sp, cp) = psi.sin_cos();
+    [
+        cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,
+        sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,
+        -st, ct * sf, ct * cf,
+    ]
+}
+
+/// One evaluation at a communication point; `h` is the time since the previous one. Returns the
+/// torques to hold until the next point and the law's new memory.
+pub fn step(pr: &Params, st: &Internal, x: &Inputs, h: f64) -> (Output, Internal) {
+    let mut n = *st;
+    let (p, q, r, al) = (x.p, x.q, x.r, x.alpha);
+
+    // (L1)-(L2) attitude error in the body frame: E = R^T R_ref; b = E e1 the target x axis.
+    let rm = rot_zyx(x.phi, x.theta, x.psi);
+    let f = rot_zyx(x.reference[0], x.reference[1], x.reference[2]);
+    let mut e = [0.0; 9];
+    for i in 0..3 {
+        for j in 0..3 {
+            e[3 * i + j] = rm[i] * f[j] + rm[3 + i] * f[3 + j] + rm[6 + i] * f[6 + j];
+        }
+    }
+    let (bx, by, bz) = (e[0], e[3], e[6]);
+    let sgm = (by * by + bz * bz).sqrt();
+    let gam = sgm.atan2(bx); // (L2) tilt angle in [0, pi]
+    // (L3) tilt vector eps = gamma n, n = (0, -bz, by) / sgm
+    let (ey, ez, ny, nz) = if sgm > 1e-9 { (-gam * bz / sgm, gam * by / sgm, -bz / sgm, by / sgm) } else { (0.0, 0.0, 1.0, 0.0) };
+    let nx = 0.0;
+    // (L4) roll of the remainder, Rot(n, gamma)^T E = Rx(chi), by Rodrigues on E's second column.
+    let (cg, sg) = (bx, sgm);
+    let (cy0, cy1, cy2) = (e[1], e[4], e[7]);
+    let ndv = ny * cy1 + nz * cy2;
+    let ncv1 = nz * cy0 - nx * cy2;
+    let ncv2 = nx * cy1 - ny * cy0;
+    let w1 = cy1 * cg - ncv1 * sg + ny * ndv * (1.0 - cg);
+    let w2 = cy2 * cg - ncv2 * sg + nz * ndv * (1.0 - cg);
+    let chi = w2.atan2(w1);
+
+    // (L5) observer of alpha' = p + z7: alpha'' = (k1 - 2 k4) tau1, corrected by the wrapped innovation.
+    let kab = pr.k1 - 2.0 * pr.k4;
+    let mut ah = n.alpha_hat + h * n.dalpha_hat + 0.5 * h * h * kab * n.tau1_prev;
+    let mut dah = n.dalpha_hat + h * kab * n.tau1_prev;
+    let rp = (-pr.obs_w * h).exp();
+    let inn = wrap_pi(al - ah);
+    ah += (1.0 - rp * rp) * inn;
+    dah += (1.0 - rp) * (1.0 - rp) / h * inn;
+    n.alpha_hat = ah;
+    n.dalpha_hat = dah;
+
+    // (L8) acceleration budgets from the torque limits
+    let a_t = (pr.k2 * pr.tau2_max).min(pr.acc_cap);
+    let a_a = ((2.0 * pr.k1 - 2.0 * pr.k4).abs() * pr.tau1_max).min(pr.acc_cap);
+    let a_rl = (pr.k1 * pr.tau1_max).min(pr.acc_cap);
+    let a_al = ((pr.k1 - 2.0 * pr.k4).abs() * pr.tau1_max).min(pr.acc_cap);
+
+    // (L9) tilt sliding vector S = w_yz - sigma(eps), sigma(eps) = g(gamma) eps
+    let a_s = pr.rho * a_t;
+    let a_r = (1.0 - pr.rho) * a_t;
+    let xg = pr.c_t * pr.c_t * gam / (2.0 * a_s);
+    let g = pr.c_t / (1.0 + xg).sqrt();
+    let dg = -0.25 * pr.c_t.powi(3) / a_s / ((1.0 + xg) * (1.0 + xg).sqrt());
+    let (sy, sz) = (q - g * ey, r - g * ez);
+    let sn = (sy * sy + sz * sz).sqrt();
+    // eps' ~ -w_yz - p J eps
+    let (dey, dez) = (-q + p * ez, -r - p * ey);
+    let dgam = if gam > 1e-9 { (ey * dey + ez * dez) / gam } else { 0.0 };
+    let ks = a_r / sn.max(a_r / pr.k_s); // vector boundary layer
+    // (L10) demanded (q', r'): S' = -kS S
+    let ay = -ks * sy + g * dey + dg * dgam * ey;
+    let az = -ks * sz + g * dez + dg * dgam * ez;
+    // the same without the roll-induced rotation of eps, to point alpha
+    let (dy, dz) = (ay - g * p * ez, az + g * p * ey);
+    let dn = (dy * dy + dz * dz).sqrt();
+    let wn = (q * q + r * r).sqrt();
+
+    // (L11) modes, with hysteresis
+    let e_a_prev = ah - n.alpha_d;
+    match n.mode {
+        MODE_ORIENT => {
+            if gam < pr.eps_fine && wn < pr.v_in {
+                n.mode = MODE_ROLL;
+            } else if n.fresh == 0 && e_a_prev.abs() < pr.al_in && (dah + p - n.dalpha_d).abs() < pr.dal_in {
+                n.mode = MODE_MOVE;
+            }
+        }
+        MODE_MOVE => {
+            let (sa0, ca0) = al.sin_cos();
+            let e_par = ey * ca0 + ez * sa0;
+            let w_par = q * ca0 + r * sa0;
+            if gam < pr.eps_in && wn < pr.v_in {
+                n.mode = MODE_ROLL;
+            } else if e_par.abs() < pr.eps_in && w_par.abs() < pr.v_in {
+                n.mode = MODE_ORIENT; // residual tilt is across u: re-orient
+                n.fresh = 1;
+            }
+        }
+        _ => {
+            // predicted tilt t_pred ahead (eps' = -w): re-touch early if it will leave eps_fine
+            let (gpy, gpz) = (ey - pr.t_pred * q, ez - pr.t_pred * r);
+            let gpred = (gpy * gpy + gpz * gpz).sqrt();
+            if gam > pr.eps_out || (gam.max(gpred) > pr.eps_fine && chi.abs() < pr.chi_done && p.abs() < pr.v_in) {
+                n.mode = MODE_ORIENT;
+                n.fresh = 1;
+            }
+        }
+    }
+
+    // (L12) alpha target: the direction of D (mod pi), branch planned on entering ORIENT
+    let ad_prev = n.alpha_d;
+    let ad_fresh = n.fresh;
+    if n.mode == MODE_ORIENT {
+        if dn > pr.a_min || n.fresh == 1 {
+            let raw = if dn > 1e-12 { dz.atan2(dy) } else { ah };
+            if n.fresh == 1 {
+                let b0 = near_branch(raw, ah);
+                n.alpha_d = b0;
+                // d(alpha - alpha_n)/d(roll) = 1 + kappa, kappa = 1 - 2 k4 / k1
+                let kap1 = 2.0 - 2.0 * pr.k4 / pr.k1;
+                let mut best = f64::INFINITY;
+                for kk in -2..=2 {
+                    let bk = b0 + kk as f64 * PI;
+                    let ea = ah - bk;
+                    let chi_c = wrap_pi(chi + ea / kap1); // roll left for ROLL
+                    let cost = 2.0 * (ea.abs() / (pr.rho * a_a)).sqrt() + 2.0 * (chi_c.abs() / (pr.rho * a_rl)).sqrt();
+                    if cost < best {
+                        best = cost;
+                        n.alpha_d = bk;
+                    }
+                }
+                n.fresh = 0;
+            } else {
+                n.alpha_d = near_branch(raw, n.alpha_d);
+            }
+        }
+        // nu: rotation of the target not caused by the roll (zero at rest)
+        if ad_fresh == 1 {
+            n.dalpha_d = 0.0;
+        } else {
+            let rr = (-pr.rate_w * h).exp();
+            n.dalpha_d = rr * n.dalpha_d + (1.0 - rr) * ((n.alpha_d - ad_prev) / h + p);
+        }
+    }
+
+    let (sa, ca) = al.sin_cos();
+    let mut au = ay * ca + az * sa; // demand along u
+    let ap = -ay * sa + az * ca; // demand across u
+
+    // (L13) tau2: the demand projected on u = (cos alpha, sin alpha)
+    if n.mode == MODE_ORIENT {
+        au = -pr.k_s * (q * ca + r * sa); // no tilt push while orienting: damp only
+    } else if n.mode == MODE_ROLL {
+        au = -pr.k_hold * (q * ca + r * sa);
+    }
+    let tau2 = (au / pr.k2).clamp(-pr.tau2_max, pr.tau2_max);
+
+    // (L14), (L14b), (L15) tau1
+    let (tau1, s1) = match n.mode {
+        MODE_ORIENT => {
+            // e_a = alpha - alpha_d, alpha_d' = -p + nu: e_a'' = (2 k1 - 2 k4) tau1
+            let e_a = ah - n.alpha_d;
+            let de_a = dah + p - n.dalpha_d;
+            let (u, s) = scalar_smc(e_a, de_a, pr.c_a, a_a, pr.rho, pr.k_s);
+            (u / (2.0 * pr.k1 - 2.0 * pr.k4), s)
+        }
+        MODE_MOVE => {
+            // eigen-axis move; u held near alpha_d with a bounded trim delta toward the across-u demand
+            let dlt = (au * ap / (au * au + pr.a_floor * pr.a_floor)).clamp(-pr.trim_max, pr.trim_max);
+            let e_a = ah - (n.alpha_d + dlt);
+            let (u, s) = scalar_smc(e_a, dah, pr.c_m, a_al, pr.rho, pr.k_s);
+            (u / (pr.k1 - 2.0 * pr.k4), s) // alpha'' = (k1 - 2 k4) tau1
+        }
+        _ => {
+            // chi' = -p, chi'' = -k1 tau1
+            let (u, s) = scalar_smc(chi, -p, pr.c_r, a_rl, pr.rho, pr.k_s);
+            (-u / pr.k1, s)
+        }
+    };
+    let tau1 = tau1.clamp(-pr.tau1_max, pr.tau1_max); // no integrator anywhere: no wind-up
+    n.tau1_prev = tau1;
+    (Output { tau1, tau2, mode: n.mode, sy, sz, s1, gamma: gam, chi }, n)
+}

@@ -1,0 +1,330 @@
+"""law2: sequenced (hybrid) smooth sliding-mode attitude law for the spherical
+underwater robot of the paper (plant eq. 28, published sleeve equation).
+
+    step(P, st, inp, h) -> (tau1, tau2, new_st, diag)
+
+Written for a line-by-line port to Rust: plain float arithmetic (sqrt, sin, cos,
+atan2, floor, exp), no numpy/scipy, fixed internal state (class Internal).
+Tags (L1)..(L15) refer to the numbered equations in LAW2.md.
+
+Idea. The error is split, in the body frame, into a TILT (rotation about an axis
+n lying in the body y-z plane, angle gamma) followed by a ROLL (rotation about the
+body x axis, angle chi):  R_ref = R * Rot(n, gamma) * Rx(chi).
+  * tau2 accelerates (q, r) along u = (cos alpha, sin alpha): it can perform the
+    tilt as a straight eigen-axis rotation once u is parallel to n.
+  * tau1 spins the shell (p) and the sleeve; alpha' = p + z7. Steering alpha onto
+    n costs a roll of the shell, fixed afterwards.
+  * with q = r = 0 and tau2 = 0, tau1 rolls the body about x: only the roll part
+    of the error changes.
+Modes (Internal.mode):
+  MODE_ORIENT = 0 : (phase A) tau1 steers alpha onto the tilt direction (mod pi, branch
+                    planned); tau2 only damps (q, r) along u.
+  MODE_MOVE   = 1 : (phase B) tau2 = projection of the tilt sliding demand on u; tau1
+                    keeps alpha at the move axis plus a bounded trim (across-u demand).
+  MODE_ROLL   = 2 : (phase C) tau1 removes the roll error chi; tau2 only damps (q, r)
+                    along the sweeping u. Touch-up (back to ORIENT) on tilt > eps_out,
+                    or when the roll is done and the (predicted) tilt exceeds eps_fine.
+"""
+import math
+
+MODE_ORIENT = 0
+MODE_MOVE = 1
+MODE_ROLL = 2
+PI = math.pi
+TWO_PI = 2.0 * math.pi
+
+
+class Params:
+    """All tunables, with defaults. Units: rad, s, N.m."""
+
+    def __init__(self, **kw):
+        # controller's model of the plant
+        self.k1 = 3.70            # p' = k1 tau1
+        self.k2 = 2.67            # (q', r') = k2 tau2 (cos alpha, sin alpha)
+        self.k4 = 5.0             # z7' = -2 k4 tau1  (observer and alpha'' = (2k1-2k4) tau1 + ...)
+        # actuator limits known to the controller (math.inf = unlimited)
+        self.tau1_max = 5.0
+        self.tau2_max = 10.0
+        self.acc_cap = 150.0      # rad/s^2: cap on design accelerations (binding when limits = inf)
+        self.rho = 0.6            # share of each acceleration budget built into the sqrt surfaces
+        self.c_t = 8.0            # 1/s: slope of the tilt surface near 0
+        self.c_a = 20.0           # 1/s: slope of the alpha-steering surface near 0
+        self.c_r = 12.0           # 1/s: slope of the roll surface near 0
+        self.k_s = 25.0           # 1/s: reaching rate inside the boundary layers
+        self.k_hold = 6.0         # 1/s: tilt-hold reaching rate during ROLL
+        self.eps_in = 0.004       # rad: tilt error below which ROLL may start
+        self.eps_fine = 0.012     # rad: after the roll is done, re-touch a tilt above this
+        self.v_in = 0.005         # rad/s: tilt rate below which ROLL may start
+        self.eps_out = 0.015      # rad: tilt error above which ROLL falls back to ORIENT
+        self.t_pred = 2.0         # s: horizon of the drift prediction that triggers a touch-up
+        self.chi_done = 0.003     # rad: roll error regarded as done (with |p| < v_in)
+        self.al_in = 0.005        # rad: alpha alignment error to leave ORIENT for MOVE
+        self.dal_in = 0.05        # rad/s: alignment-error rate to leave ORIENT
+        self.a_min = 0.3          # rad/s^2: below |A| the alpha target is frozen
+        self.rate_w = 100.0       # rad/s: filter on the finite-difference rate of alpha_d
+        self.obs_w = 60.0         # rad/s: bandwidth of the alpha/alpha' observer
+        self.c_m = 10.0           # 1/s: slope of the alpha-trim surface in MOVE
+        self.trim_max = 0.1       # rad: largest trim of u away from the move axis
+        self.a_floor = 2.0        # rad/s^2: regularizes the trim when the along-u demand is small
+        self.plan = 1             # 1: choose alpha branch (mod pi) minimizing A+C time
+        for k, v in kw.items():
+            if not hasattr(self, k):
+                raise KeyError(k)
+            setattr(self, k, v)
+
+
+class Internal:
+    """Fixed internal state: 5 floats, 2 ints."""
+
+    def __init__(self, alpha0=0.0):
+        self.mode = MODE_ORIENT    # int
+        self.fresh = 1             # int: 1 -> alpha target must be (re)planned
+        self.alpha_hat = alpha0    # float: observer, sleeve angle (unwrapped)
+        self.dalpha_hat = 0.0      # float: observer, alpha' = p + z7
+        self.alpha_d = alpha0      # float: unwrapped alpha target (branch kept continuous)
+        self.dalpha_d = 0.0        # float: filtered non-roll rate nu of alpha_d
+        self.tau1_prev = 0.0       # float: tau1 applied over the last step
+
+    def copy(self):
+        n = Internal()
+        n.mode = self.mode; n.fresh = self.fresh
+        n.alpha_hat = self.alpha_hat; n.dalpha_hat = self.dalpha_hat
+        n.alpha_d = self.alpha_d; n.dalpha_d = self.dalpha_d; n.tau1_prev = self.tau1_prev
+        return n
+
+
+def wrap_pi(x):
+    """wrap to [-pi, pi)."""
+    return x - TWO_PI * math.floor((x + PI) / TWO_PI)
+
+
+def near_branch(x, ref):
+    """x + k pi closest to ref."""
+    d = x - ref
+    return ref + d - PI * math.floor(d / PI + 0.5)
+
+
+def clamp(x, lo, hi):
+    return lo if x < lo else (hi if x > hi else x)
+
+
+def sat(x):
+    return clamp(x, -1.0, 1.0)
+
+
+def sqrt_surface(e, c, a):
+    """(L6) sigma(e) = c e / sqrt(1 + c^2 |e| / (2a)) and d sigma / de.
+    slope c near 0, sqrt(2 a |e|) sign(e) far away (braking curve with deceleration a)."""
+    x = c * c * abs(e) / (2.0 * a)
+    g = c / math.sqrt(1.0 + x)
+    dg = c * (1.0 + 0.5 * x) / ((1.0 + x) * math.sqrt(1.0 + x))
+    return g * e, dg
+
+
+def scalar_smc(e, de, c, a_tot, rho, k_s):
+    """(L7) smooth sliding law for e'' = u:  s = e' + sigma(e),
+    u = -sigma'(e) e' - a_r sat(s / Phi), a_r = (1-rho) a_tot, Phi = a_r / k_s."""
+    sig, dsig = sqrt_surface(e, c, rho * a_tot)
+    s = de + sig
+    a_r = (1.0 - rho) * a_tot
+    u = -dsig * de - a_r * sat(s * k_s / a_r)
+    return u, s
+
+
+def rot_zyx(phi, th, psi):
+    """(L1) body->world rotation R = Rz(psi) Ry(th) Rx(phi), row-major 9 floats."""
+    sf = math.sin(phi); cf = math.cos(phi)
+    st = math.sin(th); ct = math.cos(th)
+    sp = math.sin(psi); cp = math.cos(psi)
+    return (cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,
+            sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,
+            -st, ct * sf, ct * cf)
+
+
+def step(P, st, inp, h):
+    """One communication step. inp: dict phi, theta, psi, p, q, r, alpha,
+    phi_ref, theta_ref, psi_ref. Returns tau1, tau2 (held over [t, t+h)),
+    the new internal state and diagnostics."""
+    n = st.copy()
+    p = inp["p"]; q = inp["q"]; r = inp["r"]; al = inp["alpha"]
+
+    # ---- (L1)-(L2) attitude error in the body frame: E = R^T R_ref -----------
+    R = rot_zyx(inp["phi"], inp["theta"], inp["psi"])
+    F = rot_zyx(inp["phi_ref"], inp["theta_ref"], inp["psi_ref"])
+    E = [0.0] * 9
+    for i in range(3):
+        for j in range(3):
+            E[3 * i + j] = R[i] * F[j] + R[3 + i] * F[3 + j] + R[6 + i] * F[6 + j]
+    # target x axis in body coordinates = first column of E
+    bx = E[0]; by = E[3]; bz = E[6]
+    sgm = math.sqrt(by * by + bz * bz)
+    gam = math.atan2(sgm, bx)                      # tilt angle gamma in [0, pi]
+    # (L3) tilt vector eps = gamma * n, n = e1 x b / |e1 x b| = (0, -bz, by)/sgm
+    if sgm > 1e-9:
+        ey = -gam * bz / sgm
+        ez = gam * by / sgm
+    else:
+        ey = 0.0; ez = 0.0
+    # (L4) roll angle chi of the remainder: Rot(n,gamma)^T E ~ Rx(chi).
+    # The tilt maps e1 to b; remove it analytically via the y,z columns.
+    # Rotation taking e1 to b about n (Rodrigues), applied transposed to E's
+    # second column gives (0, cos chi, sin chi).
+    if sgm > 1e-9:
+        nx = 0.0; ny = -bz / sgm; nz = by / sgm
+    else:
+        nx = 0.0; ny = 1.0; nz = 0.0
+    cg = bx; sg = sgm
+    # second column of E
+    cy0 = E[1]; cy1 = E[4]; cy2 = E[7]
+    # Rot(n,gamma)^T v = v cg - (n x v) sg + n (n.v)(1 - cg)
+    ndv = ny * cy1 + nz * cy2
+    ncv0 = ny * cy2 - nz * cy1
+    ncv1 = nz * cy0 - nx * cy2
+    ncv2 = nx * cy1 - ny * cy0
+    w1 = cy1 * cg - ncv1 * sg + ny * ndv * (1.0 - cg)
+    w2 = cy2 * cg - ncv2 * sg + nz * ndv * (1.0 - cg)
+    chi = math.atan2(w2, w1)                       # roll still to do (about body x)
+
+    # ---- (L5) observer for alpha' = p + z7 (z7 not measured) ---------------
+    kab = P.k1 - 2.0 * P.k4                         # alpha'' = (k1 - 2 k4) tau1 + w1
+    ah = n.alpha_hat + h * n.dalpha_hat + 0.5 * h * h * kab * n.tau1_prev
+    dah = n.dalpha_hat + h * kab * n.tau1_prev
+    rp = math.exp(-P.obs_w * h)
+    inn = wrap_pi(al - ah)
+    ah = ah + (1.0 - rp * rp) * inn
+    dah = dah + (1.0 - rp) * (1.0 - rp) / h * inn
+    n.alpha_hat = ah; n.dalpha_hat = dah
+
+    # ---- acceleration budgets (L8) --------------------------------------------
+    A_t = min(P.k2 * P.tau2_max, P.acc_cap)                   # tilt
+    A_a = min(abs(2.0 * P.k1 - 2.0 * P.k4) * P.tau1_max, P.acc_cap)  # alpha steering
+    A_r = min(P.k1 * P.tau1_max, P.acc_cap)                   # roll
+    A_al = min(abs(P.k1 - 2.0 * P.k4) * P.tau1_max, P.acc_cap)  # alpha alone (p free)
+
+    # ---- (L9) tilt sliding vector S = w_yz - sigma(eps) ---------------------------
+    a_s = P.rho * A_t
+    a_r = (1.0 - P.rho) * A_t
+    x = P.c_t * P.c_t * gam / (2.0 * a_s)
+    g = P.c_t / math.sqrt(1.0 + x)                  # sigma(eps) = g(gamma) eps
+    dg = -0.25 * P.c_t ** 3 / a_s / ((1.0 + x) * math.sqrt(1.0 + x))   # dg/dgamma
+    Sy = q - g * ey
+    Sz = r - g * ez
+    Sn = math.sqrt(Sy * Sy + Sz * Sz)
+    # eps' ~ -w_yz - p J eps  (J: +90 deg in the y-z plane)
+    dey = -q + p * ez
+    dez = -r - p * ey
+    if gam > 1e-9:
+        dgam = (ey * dey + ez * dez) / gam
+    else:
+        dgam = 0.0
+    kS = a_r / max(Sn, a_r / P.k_s)                 # vector boundary layer
+    # (L10) demanded (q', r'):  S' = k2 tau2 u + w - d/dt sigma(eps) = -kS S
+    Ay = -kS * Sy + g * dey + dg * dgam * ey
+    Az = -kS * Sz + g * dez + dg * dgam * ez
+    An = math.sqrt(Ay * Ay + Az * Az)
+    # direction used for alpha: same demand without the roll-induced rotation
+    # of eps (-p J eps), which alpha_d' = -p already accounts for
+    Dy = Ay - g * p * ez
+    Dz = Az + g * p * ey
+    Dn = math.sqrt(Dy * Dy + Dz * Dz)
+    wn = math.sqrt(q * q + r * r)
+
+    # ---- (L11) mode logic with hysteresis ----------------------------------
+    e_a_prev = ah - n.alpha_d
+    if n.mode == MODE_ORIENT:
+        if gam < P.eps_fine and wn < P.v_in:
+            n.mode = MODE_ROLL
+        elif n.fresh == 0 and abs(e_a_prev) < P.al_in and abs(dah + p - n.dalpha_d) < P.dal_in:
+            n.mode = MODE_MOVE
+    elif n.mode == MODE_MOVE:
+        # along-u part of the tilt error and of the tilt rate
+        ca0 = math.cos(al); sa0 = math.sin(al)
+        e_par = ey * ca0 + ez * sa0
+        w_par = q * ca0 + r * sa0
+        if gam < P.eps_in and wn < P.v_in:
+            n.mode = MODE_ROLL
+        elif abs(e_par) < P.eps_in and abs(w_par) < P.v_in:
+            n.mode = MODE_ORIENT          # residual tilt is across u: re-orient
+            n.fresh = 1
+    else:
+        # predicted tilt T_pred ahead (eps' = -w): re-touch early if it will leave eps_fine
+        gpy = ey - P.t_pred * q
+        gpz = ez - P.t_pred * r
+        gpred = math.sqrt(gpy * gpy + gpz * gpz)
+        if gam > P.eps_out or (max(gam, gpred) > P.eps_fine and abs(chi) < P.chi_done
+                               and abs(p) < P.v_in):
+            n.mode = MODE_ORIENT
+            n.fresh = 1
+
+    # ---- (L12) alpha target: direction of D (mod pi), branch planned (ORIENT) ----
+    ad_prev = n.alpha_d
+    ad_fresh = n.fresh
+    if n.mode == MODE_ORIENT:
+        if Dn > P.a_min or n.fresh == 1:
+            raw = math.atan2(Dz, Dy) if Dn > 1e-12 else ah
+            if n.fresh == 1:
+                b0 = near_branch(raw, ah)
+                n.alpha_d = b0
+                if P.plan == 1:
+                    kap1 = 2.0 - 2.0 * P.k4 / P.k1      # d(alpha - alpha_n)/d(roll) = 1 + kappa
+                    best = 1e30
+                    for kk in (-2, -1, 0, 1, 2):
+                        bk = b0 + kk * PI
+                        ea = ah - bk
+                        chi_c = wrap_pi(chi + ea / kap1)  # roll left for phase C
+                        cost = 2.0 * math.sqrt(abs(ea) / (P.rho * A_a)) + \
+                            2.0 * math.sqrt(abs(chi_c) / (P.rho * A_r))
+                        if cost < best:
+                            best = cost; n.alpha_d = bk
+                n.fresh = 0
+            else:
+                n.alpha_d = near_branch(raw, n.alpha_d)
+        # nu: rotation of the target not caused by the roll (zero at rest)
+        if ad_fresh == 1:
+            n.dalpha_d = 0.0
+        else:
+            rr = math.exp(-P.rate_w * h)
+            n.dalpha_d = rr * n.dalpha_d + (1.0 - rr) * ((n.alpha_d - ad_prev) / h + p)
+
+    ca = math.cos(al); sa = math.sin(al)
+    Au = Ay * ca + Az * sa                          # demand along u
+    Ap = -Ay * sa + Az * ca                         # demand across u
+
+    # ---- (L13) tau2: projection of the demand on u = (cos alpha, sin alpha) -------
+    if n.mode == MODE_ORIENT:
+        Au = -P.k_s * (q * ca + r * sa)             # no tilt push while orienting: damp only
+    elif n.mode == MODE_ROLL:
+        # damping only: a position hold through the sweeping u leaves a rate across u
+        # behind (the across-u part of S is carried along by the sweep)
+        Au = -P.k_hold * (q * ca + r * sa)
+    tau2 = clamp(Au / P.k2, -P.tau2_max, P.tau2_max)
+
+    # ---- (L14)/(L15) tau1 --------------------------------------------------------
+    if n.mode == MODE_ORIENT:
+        # e_a = alpha - alpha_d,  alpha_d' = -p + nu:  e_a'' = (2 k1 - 2 k4) tau1 (+ 2 w1)
+        e_a = ah - n.alpha_d
+        de_a = dah + p - n.dalpha_d
+        u, s1 = scalar_smc(e_a, de_a, P.c_a, A_a, P.rho, P.k_s)
+        tau1 = u / (2.0 * P.k1 - 2.0 * P.k4)
+    elif n.mode == MODE_MOVE:
+        # (L14b) eigen-axis move, u kept near alpha_d (fixed in the body) with a bounded
+        # trim delta that tilts tau2 to produce the across-u demand Ap:
+        #   k2 tau2 sin(delta) ~ Ap  ->  delta = Au Ap / (Au^2 + a_fl^2)
+        dlt = clamp(Au * Ap / (Au * Au + P.a_floor * P.a_floor), -P.trim_max, P.trim_max)
+        e_a = ah - (n.alpha_d + dlt)
+        de_a = dah                                   # alpha_d fixed in the body frame
+        u, s1 = scalar_smc(e_a, de_a, P.c_m, A_al, P.rho, P.k_s)
+        tau1 = u / (P.k1 - 2.0 * P.k4)               # alpha'' = (k1 - 2 k4) tau1 (+ w1)
+    else:
+        # chi' = -p, chi'' = -k1 tau1 (- w1)
+        e_a = ah - n.alpha_d
+        u, s1 = scalar_smc(chi, -p, P.c_r, A_r, P.rho, P.k_s)
+        tau1 = -u / P.k1
+    tau1 = clamp(tau1, -P.tau1_max, P.tau1_max)     # no integrator anywhere -> no wind-up
+    n.tau1_prev = tau1
+    gate = 1.0
+
+    diag = {"mode": n.mode, "Sy": Sy, "Sz": Sz, "s1": s1, "gamma": gam, "chi": chi,
+            "e_a": e_a, "alpha_d": n.alpha_d, "Ay": Ay, "Az": Az, "gate": gate,
+            "dalpha_hat": dah}
+    return tau1, tau2, n, diag

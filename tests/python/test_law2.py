@@ -1,0 +1,57 @@
+"""Law 2 in the FMU against its Python reference (tests/python/law2_reference.py, the design
+model the Rust port in src/law2.rs follows line by line), each closed over an independent plant:
+the FMU pair through fmpy against law2_reference.step + scipy on eq. (28)."""
+import math
+
+import numpy as np
+import pytest
+
+import cosim
+import independent as ind
+import law2_reference as ref
+
+
+def reference_loop(stop, h, tau1_max, tau2_max):
+    P = ref.Params(k1=ind.K1, k2=ind.K2, k4=ind.K4, tau1_max=tau1_max, tau2_max=tau2_max)
+    st = ref.Internal(alpha0=0.0)
+    z = np.array([*ind.START, 0, 0, 0, 0, 0], dtype=float)
+    n = int(round(stop / h))
+    out = np.zeros((n + 1, 6))
+    modes = []
+    for i in range(n + 1):
+        inp = dict(phi=z[0], theta=z[1], psi=z[2], p=z[3], q=z[4], r=z[5], alpha=z[7],
+                   phi_ref=ind.TARGET[0], theta_ref=ind.TARGET[1], psi_ref=ind.TARGET[2])
+        tau1, tau2, st, diag = ref.step(P, st, inp, h)
+        out[i] = [i * h, z[0], z[1], z[2], tau1, tau2]
+        modes.append(diag["mode"])
+        if i == n:
+            break
+        z = ind.solve_ivp(lambda _, y: ind.rhs(y, tau1, tau2), (0, h), z, method="DOP853",
+                          rtol=1e-12, atol=1e-13).y[:, -1]
+    return out, modes
+
+
+@pytest.mark.parametrize("limits", [(5.0, 10.0), (1e9, 1e9)])
+def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits):
+    stop, h = 1.5, 1e-3
+    want, modes = reference_loop(stop, h, *limits)
+    got = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=h,
+                            controller_start={"law": 2, "tau1_max": limits[0], "tau2_max": limits[1]})
+    assert len(set(modes)) >= 2, "the run should pass through more than one phase"
+    for i, n in enumerate(["phi", "theta", "psi"]):
+        assert np.max(np.abs(got[n] - want[:, 1 + i])) < 1e-6, n
+    for i, n in enumerate(["tau1", "tau2"]):
+        assert np.max(np.abs(got[n] - want[:, 4 + i])) < 1e-6 * max(1.0, np.max(np.abs(want[:, 4 + i]))), n
+
+
+@pytest.mark.parametrize("limits, stop, tol", [((1e9, 1e9), 3.0, 0.01), ((5.0, 10.0), 8.0, 0.05)])
+def test_law2_reaches_the_paper_target(plant_fmu, controller_fmu, limits, stop, tol):
+    """What the printed law cannot do: all three angles at the target (over the last 0.5 s of the
+    run), torques within their limits. These are the measured capabilities, not issue 5's targets
+    (docs/law2.md lists those and how far off they are)."""
+    r = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=1e-3,
+                          controller_start={"law": 2, "tau1_max": limits[0], "tau2_max": limits[1]})
+    assert np.max(np.abs(r["tau1"])) <= limits[0] and np.max(np.abs(r["tau2"])) <= limits[1]
+    last = r["time"] >= stop - 0.5
+    for n, t in zip(["phi", "theta", "psi"], ind.TARGET):
+        assert np.max(np.abs(r[n][last] - t)) < tol, (n, np.max(np.abs(r[n][last] - t)))
