@@ -185,6 +185,10 @@ def analyse(res, failure, k2, big_c):
     return out
 
 
+CLAIM_NAMES = {"rise": "rise time", "settle": "settling", "no_osc": "no oscillation",
+               "tau1_small": "small tau1 chattering", "tau2_none": "no tau2 chattering"}
+
+
 def verdicts(a):
     """Per-claim verdicts for one run (True = holds), with the deciding figures."""
     full = a["failure"] is None and a["t_end"] >= STOP - 1e-9
@@ -195,7 +199,8 @@ def verdicts(a):
         "rise": full and all(r is not None and r < CLAIM_RISE for r in rise),
         "settle": full and all(s is not None and s < CLAIM_SETTLE for s in settle),
         "no_osc": full and all(o <= NO_OSC_OVERSHOOT and c == 0 for o, c in osc),
-        "tau1_small": full and a["tau1"]["chatter"] > SMOOTH_RATE and a["tau1"]["hf_rms"] <= SMALL_CHATTER_RMS,
+        # "small chattering" is a bound: a torque that does not chatter at all satisfies it too
+        "tau1_small": full and (a["tau1"]["chatter"] <= SMOOTH_RATE or a["tau1"]["hf_rms"] <= SMALL_CHATTER_RMS),
         "tau2_none": full and a["tau2"]["chatter"] <= SMOOTH_RATE,
     }
 
@@ -313,17 +318,17 @@ def report(out, law_list, results, meta):
         s = a["sing"]
         status = "ran to the end" if a["failure"] is None else f"**stopped at t = {a['failure']['time']:.3f} s** ({a['failure']['error']})"
         w(f"- Law {law} ({title}): {status}; final error roll/pitch/yaw {fin} rad; alpha ends at {a['alpha_final']:.3g} rad; "
-          f"the law's denominator C F2 + F3 changes sign {s['den_sign_changes']} times (min |.| = {g(s['den_min'])}, "
+          f"along the run the printed law's denominator C F2 + F3 changes sign {s['den_sign_changes']} times (min |.| = {g(s['den_min'])}, "
           f"scale k2 C = {g(s['den_scale'])}), min |cos theta| = {g(s['cos_theta_min'])}.")
     for law, _ in law_list:
         a1 = results[(law, True)]["a"]
         st = "ran to the end" if a1["failure"] is None else f"**stopped at t = {a1['failure']['time']:.3f} s** (plant refused the step)"
         w(f"- Law {law} with the paper's disturbances (D1, D2, D3 = 0.2, 0.1, 0.3 as sinusoids, see below): {st}; "
-          f"claims that hold: {', '.join(k for k, ok in results[(law, True)]['v'].items() if ok) or 'none'}.")
+          f"claims that hold: {', '.join(CLAIM_NAMES[k] for k, ok in results[(law, True)]['v'].items() if ok) or 'none'}.")
     w("")
     w("Verdict rules: rise and settling must hold for all three angles over a complete run; \"no oscillation\" = "
       f"overshoot <= {NO_OSC_OVERSHOOT:g} % and no swing through the +-2 % band; \"no chattering\" = at most "
-      f"{SMOOTH_RATE:g} sign changes of d(tau)/dt per second; \"small chattering\" = more than that, with a "
+      f"{SMOOTH_RATE:g} sign changes of d(tau)/dt per second; \"small chattering\" = no chattering, or a "
       f"high-frequency RMS (tau minus its 25 ms moving average, t >= 1 s; n/a for a run shorter than that) <= {SMALL_CHATTER_RMS:g} N.m, the estimated "
       "motor limit. A run that stops early fails every claim.\n")
 
@@ -358,7 +363,7 @@ def report(out, law_list, results, meta):
         a0, a1 = results[(law, False)]["a"], results[(law, True)]["a"]
         v1 = results[(law, True)]["v"]
         status = "ran to the end" if a1["failure"] is None else f"stopped at t = {a1['failure']['time']:.3f} s ({a1['failure']['error']})"
-        held = [k for k, ok in v1.items() if ok]
+        held = [CLAIM_NAMES[k] for k, ok in v1.items() if ok]
         sat = [t for t in ("tau1", "tau2") if a1[t]["peak"] >= meta[f"{t}_max"]]
         e1 = " / ".join("%+.3g" % a1[n]["final_error"] for n, _ in ANGLES)
         e0 = " / ".join("%+.3g" % a0[n]["final_error"] for n, _ in ANGLES)
