@@ -1,0 +1,55 @@
+"""The paper reproduction study (what `cargo xtask study` runs) writes its report, figures and
+CSVs, with every law the controller declares, and its verdicts follow from its own numbers."""
+import csv
+import re
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+import zipfile
+
+import pytest
+
+from conftest import ROOT
+
+
+@pytest.fixture(scope="module")
+def study(fmu_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("study")
+    subprocess.run([sys.executable, str(ROOT / "study" / "study.py"), "--fmu-dir", str(fmu_dir), "--out", str(out)],
+                   check=True, capture_output=True)
+    return out
+
+
+def declared_laws(fmu_dir):
+    md = ET.fromstring(zipfile.ZipFile(fmu_dir / "HsmcController.fmu").read("modelDescription.xml"))
+    law = next(v for v in md.iter("ScalarVariable") if v.get("name") == "law").find("Integer")
+    return range(int(law.get("min")), int(law.get("max")) + 1)
+
+
+def test_report_lists_every_law_and_claim(study, fmu_dir):
+    report = (study / "report.md").read_text()
+    for law in declared_laws(fmu_dir):
+        rows = re.findall(rf"^\| ([^|]+) \| {law} \| [^|]+ \| \*\*(holds|fails)\*\* \|$", report, re.M)
+        assert len(rows) == 5, (law, rows)  # rise, settling, oscillation, two chattering claims
+    assert "Errata" in report
+
+
+def test_figures_and_csvs(study, fmu_dir):
+    for law in declared_laws(fmu_dir):
+        figs = [p for p in study.glob(f"law{law}_*.png")]
+        assert len(figs) >= 2 and all(p.stat().st_size > 10_000 for p in figs), figs
+        csvs = list(study.glob(f"law{law}_*.csv"))
+        assert csvs
+        for c in csvs:
+            header = next(csv.reader(open(c)))
+            assert header[0] == "time" and open(c).readline().startswith('"time"')
+
+
+def test_printed_law_fails_and_law2_reaches_the_target(study):
+    """The headline, from the study's own CSV: law 0 misses the target, law 2 meets it."""
+    import numpy as np
+    target = {"phi": np.pi / 6, "theta": np.pi / 3, "psi": np.pi / 2}  # paper Section 6
+    for law, ok in ((0, False), (2, True)):
+        data = np.genfromtxt(next(study.glob(f"law{law}_nominal*.csv")), delimiter=",", names=True)
+        err = max(abs(data[n][-1] - t) for n, t in target.items())
+        assert (err < 0.02) == ok, (law, err)
