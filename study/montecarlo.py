@@ -76,12 +76,12 @@ def chatter(t, x):
     return float(np.count_nonzero(np.diff(np.sign(d)) != 0) / (t[-1] - t[0]))
 
 
-def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step):
+def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0):
     import cosim  # shipped to the workers with upload_file
 
     plant = _materialize(plant_bytes, ".SphericalRobot.fmu")
     ctrl = _materialize(ctrl_bytes, ".HsmcController.fmu")
-    D = D_BOUNDS
+    D = [d_scale * b for b in D_BOUNDS]
     f = [case[f"d{j + 1}_freq"] for j in range(3)]
     ph = [case[f"d{j + 1}_phase"] for j in range(3)]
 
@@ -119,7 +119,15 @@ def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, 
     return out
 
 
+_last_bar = [0.0]
+
+
 def bar(done, total, t0):
+    """A progress bar on stderr, redrawn at most twice a second (and at the end)."""
+    now = time.time()
+    if done < total and now - _last_bar[0] < 0.5:
+        return
+    _last_bar[0] = now
     width = 40
     k = int(width * done / total)
     rate = done / max(time.time() - t0, 1e-9)
@@ -139,6 +147,8 @@ def main(argv=None):
     ap.add_argument("--tau2-max", type=float, default=10.0)
     ap.add_argument("--stop-time", type=float, default=10.0)
     ap.add_argument("--step", type=float, default=1e-3)
+    ap.add_argument("--disturbance-scale", type=float, default=1.0,
+                    help="amplitudes as a fraction of the paper's bounds (1 = D1, D2, D3 of Section 6; 0 = none)")
     ap.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster workers")
     a = ap.parse_args(argv)
@@ -160,7 +170,7 @@ def main(argv=None):
         cases = sample_cases(a.runs, a.seed)
         t0 = time.time()
         futures = [client.submit(run_case, c, pb, cb, a.law, a.tau1_max, a.tau2_max, a.stop_time, a.step,
-                                 pure=False) for c in cases]
+                                 a.disturbance_scale, pure=False) for c in cases]
         results = []
         for i, fut in enumerate(as_completed(futures), 1):
             results.append(fut.result())
@@ -225,7 +235,8 @@ def write_outputs(a, results, wall):
     md = f"""# Monte Carlo robustness study, law {a.law}
 
 {len(results)} runs (seed {a.seed}), {a.step * 1e3:g} ms communication step, {a.stop_time:g} s each, torque limits
-|tau1| <= {a.tau1_max:g} N.m, |tau2| <= {a.tau2_max:g} N.m; wall time {wall:.0f} s.
+|tau1| <= {a.tau1_max:g} N.m, |tau2| <= {a.tau2_max:g} N.m, disturbances at {a.disturbance_scale:g} x the paper's
+bounds; wall time {wall:.0f} s.
 
 | criterion (issue 5 (c)) | measured |
 |---|---|
@@ -238,8 +249,8 @@ def write_outputs(a, results, wall):
 
 Sampled: start and target phi, psi uniform in [-pi, pi], theta uniform in [-0.9, 0.9] rad; the
 controller's k1, k2 each off by a uniform +-10 % from the plant's (eq. 26 with the estimated
-inertias); disturbances d_i(t) = D_i sin(2 pi f_i t + phase_i) with the paper's bounds D = (0.2, 0.1,
-0.3) rad/s2 (Section 6), f_i uniform in [0.1, 2] Hz, random phases.
+inertias); disturbances d_i(t) = s D_i sin(2 pi f_i t + phase_i) with the paper's bounds D = (0.2, 0.1,
+0.3) rad/s2 (Section 6) scaled by s = {a.disturbance_scale:g}, f_i uniform in [0.1, 2] Hz, random phases.
 
 ![settling time](montecarlo_settling.png)
 

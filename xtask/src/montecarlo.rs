@@ -23,6 +23,9 @@ pub struct Options {
     /// Communication step [s].
     #[arg(long, default_value_t = 1e-3)]
     step: f64,
+    /// Disturbance amplitudes as a fraction of the paper's bounds (1: D1, D2, D3 of Section 6; 0: none).
+    #[arg(long, default_value_t = 1.0)]
+    disturbance_scale: f64,
     /// Length of each run [s].
     #[arg(long, default_value_t = 10.0)]
     stop_time: f64,
@@ -47,7 +50,8 @@ pub fn run_study(o: &Options) -> Result<(), String> {
         .arg(&out)
         .args(["--runs", &o.runs.to_string(), "--seed", &o.seed.to_string(), "--law", &o.law.to_string()])
         .args(["--tau1-max", &o.tau1_max.to_string(), "--tau2-max", &o.tau2_max.to_string()])
-        .args(["--step", &o.step.to_string(), "--stop-time", &o.stop_time.to_string()]);
+        .args(["--step", &o.step.to_string(), "--stop-time", &o.stop_time.to_string()])
+        .args(["--disturbance-scale", &o.disturbance_scale.to_string()]);
     if let Some(s) = &o.scheduler {
         cmd.args(["--scheduler", s]);
     }
