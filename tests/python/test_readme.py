@@ -1,4 +1,5 @@
 """The README's fmpy example runs as written (from the repository root, after dist)."""
+import math
 import os
 import re
 
@@ -19,7 +20,11 @@ def test_readme_python_example_runs(fmu_dir, capsys):
     finally:
         os.chdir(cwd)
     out = capsys.readouterr().out
-    assert re.search(r"t = 0\.500 s: phi = -?\d+\.\d+", out), out
+    m = re.search(r"t = 8\.000 s: phi = (-?[\d.]+), theta = (-?[\d.]+), psi = (-?[\d.]+) rad", out)
+    assert m, out
+    # The example's promise: law 2 within the motor limits brings the robot to the paper's target.
+    for got, want in zip(map(float, m.groups()), (math.pi / 6, math.pi / 3, math.pi / 2)):
+        assert abs(got - want) < 0.05, out
 
 
 def test_readme_lists_every_variable():
