@@ -13,6 +13,7 @@
 //! A sampled-data law: [`step`] is evaluated once per communication point with the time since the
 //! previous one; its whole memory is [`Internal`] (part of the FMU state).
 
+use crate::hsmc::Measurement;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
@@ -122,19 +123,6 @@ impl Internal {
     }
 }
 
-/// What the law measures and where it should go.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct Inputs {
-    pub phi: f64,
-    pub theta: f64,
-    pub psi: f64,
-    pub p: f64,
-    pub q: f64,
-    pub r: f64,
-    pub alpha: f64,
-    pub reference: [f64; 3],
-}
-
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Output {
     pub tau1: f64,
@@ -194,15 +182,16 @@ fn rot_zyx(phi: f64, th: f64, psi: f64) -> [f64; 9] {
     ]
 }
 
-/// One evaluation at a communication point; `h` is the time since the previous one. Returns the
-/// torques to hold until the next point and the law's new memory.
-pub fn step(pr: &Params, st: &Internal, x: &Inputs, h: f64) -> (Output, Internal) {
+/// One evaluation at a communication point, for the measurement `x` and the reference attitude
+/// [phi_ref, theta_ref, psi_ref]; `h` is the time since the previous point. Returns the torques to
+/// hold until the next point and the law's new memory.
+pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h: f64) -> (Output, Internal) {
     let mut n = *st;
     let (p, q, r, al) = (x.p, x.q, x.r, x.alpha);
 
     // (L1)-(L2) attitude error in the body frame: E = R^T R_ref; b = E e1 the target x axis.
     let rm = rot_zyx(x.phi, x.theta, x.psi);
-    let f = rot_zyx(x.reference[0], x.reference[1], x.reference[2]);
+    let f = rot_zyx(reference[0], reference[1], reference[2]);
     let mut e = [0.0; 9];
     for i in 0..3 {
         for j in 0..3 {

@@ -100,8 +100,20 @@ fn assert_refused(i: &Instance, from: usize, status: Status, func: &str) {
 
 // ---- the functions --------------------------------------------------------------------------
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum F {
+/// Declares the functions once: the enum and the list of all of them.
+macro_rules! functions {
+    ($($f:ident),* $(,)?) => {
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        enum F {
+            $($f),*
+        }
+        /// Every function that takes a component and may be called in some state (fmi2FreeInstance,
+        /// the one other, is allowed in every state and is called when each instance is dropped).
+        const FUNCTIONS: &[F] = &[$(F::$f),*];
+    };
+}
+
+functions!(
     SetDebugLogging,
     SetupExperiment,
     EnterInitializationMode,
@@ -132,45 +144,7 @@ enum F {
     GetIntegerStatus,
     GetBooleanStatus,
     GetStringStatus,
-}
-
-/// Every function that takes a component and may be called in some state (fmi2FreeInstance, the
-/// one other, is allowed in every state and is called when each instance is dropped).
-const FUNCTIONS: [F; 30] = {
-    use F::*;
-    [
-        SetDebugLogging,
-        SetupExperiment,
-        EnterInitializationMode,
-        ExitInitializationMode,
-        Terminate,
-        Reset,
-        GetReal,
-        GetInteger,
-        GetBoolean,
-        GetString,
-        SetReal,
-        SetInteger,
-        SetBoolean,
-        SetString,
-        GetFMUstate,
-        SetFMUstate,
-        FreeFMUstate,
-        SerializedFMUstateSize,
-        SerializeFMUstate,
-        DeSerializeFMUstate,
-        GetDirectionalDerivative,
-        SetRealInputDerivatives,
-        GetRealOutputDerivatives,
-        DoStep,
-        CancelStep,
-        GetStatus,
-        GetRealStatus,
-        GetIntegerStatus,
-        GetBooleanStatus,
-        GetStringStatus,
-    ]
-};
+);
 
 impl F {
     fn c_name(self) -> String {
@@ -312,7 +286,7 @@ fn calling_sequence_table_in_every_state() {
     let mut forbidden = 0;
     for fmu in both() {
         for st in ALL_STATES {
-            for f in FUNCTIONS {
+            for &f in FUNCTIONS {
                 let name = format!("{}-{st:?}-{f:?}", fmu.model);
                 let Some(i) = reach(fmu, st, &name) else { continue };
                 let n = i.log_len();

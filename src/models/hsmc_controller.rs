@@ -119,8 +119,7 @@ impl HsmcController {
     fn sequenced_law(&mut self, v: &mut Values) -> ModelResult {
         let m = measurement(v);
         let memory = self.law2.unwrap_or_else(|| law2::Internal::new(m.alpha));
-        let x = law2::Inputs { phi: m.phi, theta: m.theta, psi: m.psi, p: m.p, q: m.q, r: m.r, alpha: m.alpha, reference: reference(v) };
-        let (out, next) = law2::step(&law2_params(v), &memory, &x, self.h_prev);
+        let (out, next) = law2::step(&law2_params(v), &memory, &m, &reference(v), self.h_prev);
         self.law2_next = Some(next);
         v[vr::tau1] = out.tau1;
         v[vr::tau2] = out.tau2;
