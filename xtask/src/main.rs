@@ -8,6 +8,7 @@
 
 mod bench;
 mod fmu;
+mod memcheck;
 mod montecarlo;
 mod python;
 mod reference;
@@ -95,6 +96,7 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     // The FMUs first: the Rust C-ABI tests load the packed FMUs from FMU_DIR.
     let fmus = fmu::dist()?;
     run(cargo().args(["test", "--workspace", "--all-targets"]).env("FMU_DIR", &fmus))?;
+    memcheck::memcheck(&fmus)?;
     let refs = reference::write_all(&target_dir().join("reference"))?;
     let py = python::venv()?;
     crosscheck(&py, &fmus)?;

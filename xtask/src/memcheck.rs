@@ -1,0 +1,53 @@
+//! The C-ABI suites under valgrind memcheck: no invalid access, nothing definitely or indirectly
+//! lost. Run by `cargo xtask test` where valgrind is installed (CI installs it).
+
+use crate::{cargo, run};
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+/// The test binaries that drive the FMUs through the C ABI.
+const SUITES: &[&str] = &["abi_conformance", "abi_state", "abi_fuzz"];
+
+fn test_executables() -> Result<Vec<PathBuf>, String> {
+    let mut cmd = cargo();
+    cmd.args(["test", "--no-run", "--message-format=json"]);
+    for s in SUITES {
+        cmd.args(["--test", s]);
+    }
+    let out = cmd.stderr(Stdio::inherit()).output().map_err(|e| e.to_string())?;
+    if !out.status.success() {
+        return Err("cargo test --no-run failed".into());
+    }
+    let mut exes = Vec::new();
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let Ok(msg) = serde_json::from_str::<serde_json::Value>(line) else { continue };
+        let name = msg["target"]["name"].as_str().unwrap_or("");
+        if let (Some(exe), true) = (msg["executable"].as_str(), SUITES.contains(&name)) {
+            exes.push(PathBuf::from(exe));
+        }
+    }
+    if exes.len() != SUITES.len() {
+        return Err(format!("found {} of the {} ABI test binaries", exes.len(), SUITES.len()));
+    }
+    Ok(exes)
+}
+
+pub fn memcheck(fmu_dir: &std::path::Path) -> Result<(), String> {
+    if Command::new("valgrind").arg("--version").output().is_err() {
+        eprintln!("xtask: valgrind is not installed: memcheck of the ABI suites SKIPPED");
+        return Ok(());
+    }
+    for exe in test_executables()? {
+        let mut cmd = Command::new("valgrind");
+        // "possibly lost" is left out: libtest's own main-thread handle shows up as one such
+        // block (docs/guarantees.md); definite and indirect leaks and every access error count.
+        cmd.args(["-q", "--leak-check=full", "--show-leak-kinds=definite,indirect", "--errors-for-leak-kinds=definite,indirect", "--error-exitcode=1"])
+            .arg(&exe)
+            .args(["--test-threads=1", "-q"])
+            .env("FMU_DIR", fmu_dir)
+            .env("ABI_FUZZ_CASES", "300");
+        run(&mut cmd)?;
+    }
+    eprintln!("xtask: memcheck: {} ABI suites clean under valgrind", SUITES.len());
+    Ok(())
+}
