@@ -59,8 +59,8 @@ class SspInfo:
             for ps in c.findall("ssd:ParameterBindings/ssd:ParameterBinding/ssd:ParameterValues/ssv:ParameterSet", NS):
                 values = {}
                 for p in ps.findall("ssv:Parameters/ssv:Parameter", NS):
-                    real = p.find("ssv:Real", NS)
-                    values[p.get("name")] = float(real.get("value"))
+                    real, integer = p.find("ssv:Real", NS), p.find("ssv:Integer", NS)
+                    values[p.get("name")] = float(real.get("value")) if real is not None else int(integer.get("value"))
                 sets.append((ps.get("name"), values))
             self.parameter_sets[c.get("name")] = sets
         self.connections = [
@@ -101,7 +101,8 @@ def run_fmpy(ssp_path, info, stop_time=None):
     ps = ParameterSet(name="ssd")
     for comp in info.components:
         for name, value in info.bound(comp)[1].items():
-            ps.parameters.append(Parameter(name=f"{comp}.{name}", type="Real", value=value))
+            ps.parameters.append(Parameter(name=f"{comp}.{name}", type="Integer" if isinstance(value, int) else "Real",
+                                           value=value))
     res = simulate_ssp(ssp_path, start_time=info.start_time, stop_time=stop_time or info.stop_time,
                        step_size=info.step_size, parameter_set=ps)
     # Row k holds the values after the step from t_k: report them at t_k + h.

@@ -3,6 +3,9 @@ fmpy's simulate_ssp, the Open Simulation Platform's libcosim (libcosimpy) and ec
 
 What is compared with what, and why (details in ssp_masters.py):
 
+* The shipped SSP binds law 2 (docs/law2.md), which runs the 2 s to the end in all three masters.
+  The printed law (law 0), bound in the `ssp_printed` variant, is the hard case the comparisons
+  below were built for.
 * All three masters exchange Jacobi-style: the plant holds over [t_k, t_k+1] the torque the
   controller computed from y_k-1, one step older than in python/cosim.py's Gauss-Seidel loop, and
   fmpy also starts every connector at 0 without an initial exchange. The printed law (eqs. 50, 57,
@@ -60,7 +63,24 @@ def ssp_other(ssp, tmp_path_factory):
             if item.filename == "SystemStructure.ssd":
                 root = etree.fromstring(data)
                 for p in root.iterfind(".//ssv:Parameter", M.NS):
-                    p.find("ssv:Real", M.NS).set("value", repr(OTHER_TARGET[p.get("name")]))
+                    if p.get("name") in OTHER_TARGET:
+                        p.find("ssv:Real", M.NS).set("value", repr(OTHER_TARGET[p.get("name")]))
+                data = etree.tostring(root, xml_declaration=True, encoding="UTF-8")
+            zout.writestr(item, data)
+    return str(out)
+
+
+@pytest.fixture(scope="session")
+def ssp_printed(ssp, tmp_path_factory):
+    """A copy of the SSP with the controller's law bound to 0: eqs. (50), (57) as printed."""
+    out = tmp_path_factory.mktemp("ssp") / "AttitudeLoop_printed.ssp"
+    with zipfile.ZipFile(ssp) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "SystemStructure.ssd":
+                root = etree.fromstring(data)
+                (law,) = [p for p in root.iterfind(".//ssv:Parameter", M.NS) if p.get("name") == "law"]
+                law.find("ssv:Integer", M.NS).set("value", "0")
                 data = etree.tostring(root, xml_declaration=True, encoding="UTF-8")
             zout.writestr(item, data)
     return str(out)
@@ -97,7 +117,7 @@ def test_ssd_is_valid_and_wired_by_name(ssp, plant_fmu, controller_fmu):
     # The reference attitude as an inline parameter binding of the controller, nothing on the plant.
     assert info.parameter_sets["plant"] == []
     (name, values), = info.parameter_sets["controller"]
-    assert name and values == pytest.approx(PAPER_TARGET, abs=0)
+    assert name and values == {**PAPER_TARGET, "law": 2}
     # Default experiment 0..2 s; step 1 ms from the OSP annotation.
     assert (info.start_time, info.stop_time, info.step_size) == (0.0, 2.0, 1e-3)
 
@@ -115,10 +135,10 @@ def _run_master(master, path, info):
     return r, None
 
 
-@pytest.mark.parametrize("variant", ["paper", "other"])
+@pytest.mark.parametrize("variant", ["shipped", "other", "printed"])
 @pytest.mark.parametrize("master", ["fmpy", "libcosim", "ecos"])
-def test_master_matches_direct_loop_in_its_schedule(master, variant, ssp, ssp_other):
-    path = ssp if variant == "paper" else ssp_other
+def test_master_matches_direct_loop_in_its_schedule(master, variant, ssp, ssp_other, ssp_printed):
+    path = {"shipped": ssp, "other": ssp_other, "printed": ssp_printed}[variant]
     info = M.SspInfo(path)
     ref = M.direct_jacobi(path, info, master)
     got, failed = _run_master(master, path, info)
@@ -184,15 +204,15 @@ def _k1(plant_fmu):
 
 
 @pytest.mark.parametrize("master", ["fmpy", "libcosim", "ecos"])
-def test_first_steps_differ_from_gauss_seidel_by_the_delay_only(master, ssp, plant_fmu, controller_fmu):
+def test_first_steps_differ_from_gauss_seidel_by_the_delay_only(master, ssp_printed, plant_fmu, controller_fmu):
     """cosim.closed_loop (Gauss-Seidel) applies law(y_k) over [t_k, t_k+1]. libcosim and ecos apply
     law(y_0) over the first two steps, fmpy applies 0 over the first. With p' = k1 tau1 (eq. 28)
     the effect on p is exact: dp = k1 h (tau1_master - tau1_GS)."""
-    info = M.SspInfo(ssp)
+    info = M.SspInfo(ssp_printed)
     h = info.step_size
     gs = closed_loop(plant_fmu, controller_fmu, stop_time=5 * h, step=h,
                      controller_start=info.bound("controller")[1])
-    jac = M.direct_jacobi(ssp, info, master)  # equals the master bit for bit (test above)
+    jac = M.direct_jacobi(ssp_printed, info, master)  # equals the master bit for bit (test above)
     k1 = _k1(plant_fmu)
     if master == "fmpy":
         # t1: fmpy's plant held tau1 = 0, the Gauss-Seidel plant held tau1 = law(y0).
@@ -207,3 +227,18 @@ def test_first_steps_differ_from_gauss_seidel_by_the_delay_only(master, ssp, pla
         dp = jac["p"][2] - gs.p[2]
         assert dp == pytest.approx(k1 * h * (gs.tau1[0] - gs.tau1[1]), rel=1e-9)
         assert abs(dp) > 1e-4
+
+
+@pytest.mark.parametrize("master", ["fmpy", "libcosim", "ecos"])
+def test_shipped_ssp_runs_to_the_end_in_every_master(master, ssp):
+    """As it is, the SSP runs its 2 s in each master without a refused step, and law 2 brings pitch
+    and yaw to the paper's target; roll is still in law 2's last (roll) phase at 2 s, later than in
+    the Gauss-Seidel loop because of the Jacobi schedule's extra step of delay."""
+    info = M.SspInfo(ssp)
+    got, failed = _run_master(master, ssp, info)
+    assert not failed
+    k, _, _ = M.aligned(got, got, info.step_size)
+    assert k[-1] >= info.n_steps  # fmpy takes one step more (its time accumulates in floating point)
+    for name, target in (("theta", math.pi / 3), ("psi", math.pi / 2)):  # paper Section 6
+        assert abs(got[name][-1] - target) < 0.01, (master, name, got[name][-1])
+    assert np.all(np.isfinite(got["phi"]))

@@ -47,6 +47,11 @@ fn reference() -> [(&'static str, f64); 3] {
     [("phi_ref", PI / 6.0), ("theta_ref", PI / 3.0), ("psi_ref", PI / 2.0)] // paper Section 6
 }
 
+/// The controller's law bound in the SSP: 2, the law that reaches the target (docs/law2.md). The
+/// printed law (0) drives the loop to a refused step within 0.2 s under the Jacobi schedules of
+/// libcosim and ecos; a master that wants it sets `law` back to 0.
+const LAW: i32 = 2;
+
 /// Default experiment: 0 to 2 s, fixed 1 ms communication step (the FMUs' own DefaultExperiment
 /// step; the paper gives no sample time, findings.md "Missing data").
 const START_TIME: f64 = 0.0;
@@ -213,6 +218,7 @@ pub fn ssd(plant_md: &str, controller_md: &str) -> Result<String, String> {
     for (name, _) in reference() {
         find(&cv, CONTROLLER.1, name, "input")?;
     }
+    find(&cv, CONTROLLER.1, "law", "parameter")?;
     let mut used: Vec<String> = Vec::new();
     for (vars, list) in [(&pv, &plant_conn), (&cv, &ctrl_conn)] {
         for (n, _) in list.iter() {
@@ -237,7 +243,7 @@ pub fn ssd(plant_md: &str, controller_md: &str) -> Result<String, String> {
             ("xmlns:osp", s(NS_OSP)),
             ("version", s("1.0")),
             ("name", s("AttitudeLoop")),
-            ("description", s("Liu (2020): spherical underwater robot, eq. (28), under the hierarchical sliding-mode law, eqs. (50) & (57)")),
+            ("description", s("Liu (2020): spherical underwater robot, eq. (28), under HsmcController law 2 (docs/law2.md); law 0 is eqs. (50) & (57) as printed")),
             ("generationTool", s("cargo xtask dist (xtask/src/ssp.rs)")),
         ],
     );
@@ -261,6 +267,9 @@ pub fn ssd(plant_md: &str, controller_md: &str) -> Result<String, String> {
                 x.empty("ssv:Real", &[("value", format!("{value}")), ("unit", s("rad"))]);
                 x.end();
             }
+            x.start("ssv:Parameter", &[("name", s("law"))]);
+            x.empty("ssv:Integer", &[("value", format!("{LAW}"))]);
+            x.end();
             x.end();
             x.end();
             x.end();
@@ -366,6 +375,12 @@ mod tests {
             .map(|n| n.attribute("value").unwrap().parse().unwrap())
             .collect();
         assert_eq!(values, vec![PI / 6.0, PI / 3.0, PI / 2.0]);
+        let laws: Vec<&str> = doc
+            .descendants()
+            .filter(|n| n.has_tag_name((NS_SSV, "Integer")))
+            .map(|n| n.attribute("value").unwrap())
+            .collect();
+        assert_eq!(laws, vec!["2"]);
         let fsa = doc.descendants().find(|n| n.has_tag_name((NS_OSP, "FixedStepAlgorithm"))).unwrap();
         assert_eq!(fsa.attribute("baseStepSize"), Some("0.001"));
     }
