@@ -44,12 +44,13 @@ def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits
         assert np.max(np.abs(got[n] - want[:, 4 + i])) < 1e-6 * max(1.0, np.max(np.abs(want[:, 4 + i]))), n
 
 
+@pytest.mark.parametrize("h", [1e-3, 1e-2])
 @pytest.mark.parametrize("limits, stop, tol", [((1e9, 1e9), 3.0, 0.01), ((5.0, 10.0), 8.0, 0.05)])
-def test_law2_reaches_the_paper_target(plant_fmu, controller_fmu, limits, stop, tol):
+def test_law2_reaches_the_paper_target(plant_fmu, controller_fmu, limits, stop, tol, h):
     """What the printed law cannot do: all three angles at the target (over the last 0.5 s of the
     run), torques within their limits. These are the measured capabilities, not issue 5's targets
     (docs/law2.md lists those and how far off they are)."""
-    r = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=1e-3,
+    r = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=h,
                           controller_start={"law": 2, "tau1_max": limits[0], "tau2_max": limits[1]})
     assert np.max(np.abs(r["tau1"])) <= limits[0] and np.max(np.abs(r["tau2"])) <= limits[1]
     last = r["time"] >= stop - 0.5

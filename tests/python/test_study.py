@@ -53,3 +53,12 @@ def test_printed_law_fails_and_law2_reaches_the_target(study):
         data = np.genfromtxt(next(study.glob(f"law{law}_nominal*.csv")), delimiter=",", names=True)
         err = max(abs(data[n][-1] - t) for n, t in target.items())
         assert (err < 0.02) == ok, (law, err)
+
+
+def test_law2_requirements_check_prints_and_writes_its_table(fmu_dir, tmp_path):
+    out = subprocess.run([sys.executable, str(ROOT / "study" / "law2_requirements.py"), "--fmu-dir", str(fmu_dir),
+                          "--out", str(tmp_path)], check=True, capture_output=True, text=True).stdout
+    table = (tmp_path / "law2.md").read_text()
+    rows = [l for l in table.splitlines() if l.startswith("| (")]
+    assert len(rows) == 6 and all(r in out for r in rows)
+    assert all(r.count("|") == 10 for r in rows)  # nothing in a cell breaks the table

@@ -120,9 +120,11 @@ fn study() -> Result<(), String> {
     let py = python::venv()?;
     crosscheck(&py, &fmus)?;
     let out = target_dir().join("study");
-    let mut cmd = Command::new(&py);
-    cmd.current_dir(root()).arg("study/study.py").arg("--fmu-dir").arg(&fmus).arg("--out").arg(&out);
-    run(&mut cmd)?;
-    eprintln!("xtask: study written to {}", out.join("report.md").display());
+    for script in ["study/study.py", "study/law2_requirements.py"] {
+        let mut cmd = Command::new(&py);
+        cmd.current_dir(root()).arg(script).arg("--fmu-dir").arg(&fmus).arg("--out").arg(&out);
+        run(&mut cmd)?;
+    }
+    eprintln!("xtask: study written to {} (and law2.md beside it)", out.join("report.md").display());
     Ok(())
 }
