@@ -103,10 +103,14 @@ pub struct Terms {
 
 /// Eq. (31)'s terms; `cos_theta` is passed regularized.
 pub fn terms(phi: f64, theta: f64, cos_theta: f64, rates: &[f64; 3], alpha: f64, k2: f64, f2: F2) -> Terms {
+    terms_sc(phi.sin_cos(), theta.sin(), cos_theta, rates, alpha.sin_cos(), k2, f2)
+}
+
+/// [`terms`] from the sines and cosines, each computed once by the caller.
+fn terms_sc((sf, cf): (f64, f64), st: f64, cos_theta: f64, rates: &[f64; 3], (sa, ca): (f64, f64), k2: f64, f2: F2) -> Terms {
     let [e12, e22, e32] = *rates;
-    let st = theta.sin();
     let tt = st / cos_theta;
-    let (sfa, cfa) = (phi.sin() * alpha.cos() + phi.cos() * alpha.sin(), phi.cos() * alpha.cos() - phi.sin() * alpha.sin());
+    let (sfa, cfa) = (sf * ca + cf * sa, cf * ca - sf * sa);
     Terms {
         f1: e12 * e22 * tt + e22 * e32 * st * tt + e22 * e32 * cos_theta, // eq. (31)
         f2: match f2 {
@@ -123,9 +127,11 @@ pub fn terms(phi: f64, theta: f64, cos_theta: f64, rates: &[f64; 3], alpha: f64,
 /// Eqs. (35), (43), (50), (52), (57): the torques for measurement `m` and reference
 /// `r` = [phi_d, theta_d, psi_d] (constant references: their derivatives are zero).
 pub fn law(m: &Measurement, r: &[f64; 3], k: &Params) -> Output {
-    let (cos_theta, sing_cos) = regularize(m.theta.cos());
-    let rates = euler_rates_sc(m.phi, m.theta.sin(), cos_theta, m.p, m.q, m.r); // eq. (5)
-    let t = terms(m.phi, m.theta, cos_theta, &rates, m.alpha, k.k2, k.f2);
+    let (st, ct) = m.theta.sin_cos();
+    let (cos_theta, sing_cos) = regularize(ct);
+    let sc_phi = m.phi.sin_cos();
+    let rates = euler_rates_sc(sc_phi, st, cos_theta, m.p, m.q, m.r); // eq. (5)
+    let t = terms_sc(sc_phi, st, cos_theta, &rates, m.alpha.sin_cos(), k.k2, k.f2);
     let [phi_dot, theta_dot, psi_dot] = rates;
 
     let s1 = k.c1 * (m.phi - r[0]) + phi_dot;   // eq. (52)

@@ -61,12 +61,12 @@ pub struct Inputs {
 /// Eq. (5): Euler rates from body rates.
 pub fn euler_rates(phi: f64, theta: f64, p: f64, q: f64, r: f64) -> [f64; 3] {
     let (st, ct) = theta.sin_cos();
-    euler_rates_sc(phi, st, ct, p, q, r)
+    euler_rates_sc(phi.sin_cos(), st, ct, p, q, r)
 }
 
-/// Eq. (5) with sin(theta) and cos(theta) given (a caller may pass a regularized cos(theta)).
-pub fn euler_rates_sc(phi: f64, st: f64, ct: f64, p: f64, q: f64, r: f64) -> [f64; 3] {
-    let (sf, cf) = phi.sin_cos();
+/// Eq. (5) from (sin phi, cos phi), sin theta and cos theta (a caller may pass a regularized
+/// cos theta).
+pub fn euler_rates_sc((sf, cf): (f64, f64), st: f64, ct: f64, p: f64, q: f64, r: f64) -> [f64; 3] {
     [
         p + (q * sf + r * cf) * st / ct, // eq. (5)
         q * cf - r * sf,                 // eq. (5)
