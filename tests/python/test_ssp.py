@@ -53,37 +53,36 @@ def ssp(fmu_dir):
     return str(p)
 
 
-@pytest.fixture(scope="session")
-def ssp_other(ssp, tmp_path_factory):
-    """A copy of the SSP whose parameter binding carries OTHER_TARGET instead of the paper's."""
-    out = tmp_path_factory.mktemp("ssp") / "AttitudeLoop_other.ssp"
+def _edited_copy(ssp, out, edit):
+    """A copy of the SSP whose SystemStructure.ssd went through edit(root) (lxml, in place)."""
     with zipfile.ZipFile(ssp) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
         for item in zin.infolist():
             data = zin.read(item.filename)
             if item.filename == "SystemStructure.ssd":
                 root = etree.fromstring(data)
-                for p in root.iterfind(".//ssv:Parameter", M.NS):
-                    if p.get("name") in OTHER_TARGET:
-                        p.find("ssv:Real", M.NS).set("value", repr(OTHER_TARGET[p.get("name")]))
+                edit(root)
                 data = etree.tostring(root, xml_declaration=True, encoding="UTF-8")
             zout.writestr(item, data)
     return str(out)
+
+
+@pytest.fixture(scope="session")
+def ssp_other(ssp, tmp_path_factory):
+    """A copy of the SSP whose parameter binding carries OTHER_TARGET instead of the paper's."""
+    def edit(root):
+        for p in root.iterfind(".//ssv:Parameter", M.NS):
+            if p.get("name") in OTHER_TARGET:
+                p.find("ssv:Real", M.NS).set("value", repr(OTHER_TARGET[p.get("name")]))
+    return _edited_copy(ssp, tmp_path_factory.mktemp("ssp") / "AttitudeLoop_other.ssp", edit)
 
 
 @pytest.fixture(scope="session")
 def ssp_printed(ssp, tmp_path_factory):
     """A copy of the SSP with the controller's law bound to 0: eqs. (50), (57) as printed."""
-    out = tmp_path_factory.mktemp("ssp") / "AttitudeLoop_printed.ssp"
-    with zipfile.ZipFile(ssp) as zin, zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zout:
-        for item in zin.infolist():
-            data = zin.read(item.filename)
-            if item.filename == "SystemStructure.ssd":
-                root = etree.fromstring(data)
-                (law,) = [p for p in root.iterfind(".//ssv:Parameter", M.NS) if p.get("name") == "law"]
-                law.find("ssv:Integer", M.NS).set("value", "0")
-                data = etree.tostring(root, xml_declaration=True, encoding="UTF-8")
-            zout.writestr(item, data)
-    return str(out)
+    def edit(root):
+        (law,) = [p for p in root.iterfind(".//ssv:Parameter", M.NS) if p.get("name") == "law"]
+        law.find("ssv:Integer", M.NS).set("value", "0")
+    return _edited_copy(ssp, tmp_path_factory.mktemp("ssp") / "AttitudeLoop_printed.ssp", edit)
 
 
 def _sha(data):
