@@ -239,8 +239,9 @@ def figure_paper(path, law, title, nominal, disturbed):
         ax.set_ylabel(f"{label} {name} (rad)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="center right", fontsize=8)
-    for ax, tau, lab in ((axes[3], "tau1", "long-axis motor torque tau1, eq. (57), no disturbance"),
-                         (axes[4], "tau2", "short-axis motor torque tau2, eq. (50), no disturbance")):
+    src1, src2 = ("eq. (57)", "eq. (50)") if law in (0, 1) else (f"law {law}", f"law {law}")
+    for ax, tau, lab in ((axes[3], "tau1", f"long-axis motor torque tau1, {src1}, no disturbance"),
+                         (axes[4], "tau2", f"short-axis motor torque tau2, {src2}, no disturbance")):
         _torque_axis(ax, nominal.time, getattr(nominal, tau), tau, lab)
     for res, lab in ((nominal, "no disturbance"), (disturbed, "disturbed")):
         if res is not None and res.time[-1] < STOP - 1e-9:
