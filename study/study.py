@@ -259,6 +259,9 @@ def figure_sliding(path, law, title, nominal):
     fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True, constrained_layout=True)
     labels = [("s1", "s1 = c1 e1 + e1', eq. (52)"), ("s2", "s2 = c2 e2 + e2', eq. (35)"),
               ("s3", "s3 = c3 e3 + e3', eq. (35)"), ("S", "S = C s2 + s3, eq. (43)")]
+    if law not in (0, 1):  # law 2 reports its own surfaces in these outputs (docs/law2.md)
+        labels = [("s1", "s1: surface of the active phase (L7)"), ("s2", "Sy: tilt surface (L9)"),
+                  ("s3", "Sz: tilt surface (L9)"), ("S", "|(Sy, Sz)| (L9)")]
     for ax, (name, lab) in zip(axes, labels):
         x = getattr(nominal, name)
         ax.plot(nominal.time, x, lw=0.9)
