@@ -1161,3 +1161,35 @@ fn overflowing_results_are_never_returned_as_ok() {
         assert_eq!(i.reset(), OK);
     }
 }
+
+#[test]
+fn singular_law_is_logged_once_per_episode_with_finite_bounded_torques() {
+    // Eq. (50) divides by C F2 + F3 = k2 (C cos(beta) + sin(beta)/cos(theta)), beta = phi + alpha:
+    // zero at tan(beta) = -C cos(theta). Through the C ABI: finite torques within tau_max, one
+    // warning when the episode starts, none while it lasts, one more when a new one starts.
+    let c = controller();
+    let i = c.instance("singular-episodes");
+    i.init();
+    assert_eq!(i.set_debug_logging(true, &["logStatusWarning"]), OK);
+    let big_c = c.var("C").start.unwrap();
+    let theta: f64 = 0.5;
+    let beta = (-big_c * theta.cos()).atan();
+    let (phi, th, alpha, tau1, tau2) = (c.vr("phi"), c.vr("theta"), c.vr("alpha"), c.vr("tau1"), c.vr("tau2"));
+    let warnings = |i: &Instance| i.logs().iter().filter(|e| e.status == WARNING).count();
+    let mut t = 0.0;
+    for (episode, phis) in [(1, [beta, beta + 1e-12, beta - 1e-12]), (2, [beta, beta, beta])] {
+        for &x in &phis {
+            assert_eq!(i.set_real(&[phi, th, alpha], &[x, theta, 0.0]), OK);
+            let (s, u) = i.get_real(&[tau1, tau2]);
+            assert_eq!(s, OK);
+            assert!(u.iter().all(|v| v.is_finite() && v.abs() <= c.var("tau1_max").start.unwrap()), "{u:?}");
+            assert_eq!(i.do_step(t, 1e-3), OK);
+            t += 1e-3;
+        }
+        assert_eq!(warnings(&i), episode, "{:?}", i.logs());
+        // Leave the singular set: no new warning.
+        assert_eq!(i.set_real(&[phi], &[beta + 0.5]), OK);
+        assert_eq!(i.get_real(&[tau1]).0, OK);
+        assert_eq!(warnings(&i), episode);
+    }
+}
