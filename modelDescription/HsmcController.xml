@@ -154,28 +154,28 @@
       <Real unit="1/(kg.m2)" start="5.0" min="1e-9"/></ScalarVariable>
     <ScalarVariable name="law2_acc_cap" valueReference="33" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: cap on the design accelerations (L8)">
-      <Real unit="rad/s2" start="150" min="1e-9"/></ScalarVariable>
+      <Real unit="rad/s2" start="600" min="1e-9"/></ScalarVariable>
     <ScalarVariable name="law2_rho" valueReference="34" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: share of each acceleration budget in the braking surfaces (L6), (L7)">
-      <Real unit="1" start="0.6" min="0.01" max="0.99"/></ScalarVariable>
+      <Real unit="1" start="0.26" min="0.01" max="0.99"/></ScalarVariable>
     <ScalarVariable name="law2_c_tilt" valueReference="35" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: slope of the tilt surface near zero (L9)">
-      <Real unit="1/s" start="8" min="1e-9"/></ScalarVariable>
+      <Real unit="1/s" start="50" min="1e-9"/></ScalarVariable>
     <ScalarVariable name="law2_c_orient" valueReference="36" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: slope of the sleeve-steering surface (L14)">
-      <Real unit="1/s" start="20" min="1e-9"/></ScalarVariable>
+      <Real unit="1/s" start="40" min="1e-9"/></ScalarVariable>
     <ScalarVariable name="law2_c_roll" valueReference="37" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: slope of the roll surface (L15)">
-      <Real unit="1/s" start="12" min="1e-9"/></ScalarVariable>
+      <Real unit="1/s" start="50" min="1e-9"/></ScalarVariable>
     <ScalarVariable name="law2_c_trim" valueReference="38" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: slope of the sleeve-trim surface in MOVE (L14b)">
-      <Real unit="1/s" start="10" min="1e-9"/></ScalarVariable>
+      <Real unit="1/s" start="8.5" min="1e-9"/></ScalarVariable>
     <ScalarVariable name="law2_k_reach" valueReference="39" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: reaching rate inside the boundary layers (L7), (L10)">
-      <Real unit="1/s" start="25" min="1e-9"/></ScalarVariable>
+      <Real unit="1/s" start="50" min="1e-9"/></ScalarVariable>
     <ScalarVariable name="law2_k_hold" valueReference="40" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: tilt-rate damping during ROLL (L13)">
-      <Real unit="1/s" start="6" min="0"/></ScalarVariable>
+      <Real unit="1/s" start="30" min="0"/></ScalarVariable>
     <ScalarVariable name="mode" valueReference="41" causality="output" variability="discrete" initial="calculated"
       description="Law 2 phase (L11): 0 = orient the sleeve, 1 = move (tilt), 2 = roll; -1 under laws 0 and 1">
       <Integer/></ScalarVariable>

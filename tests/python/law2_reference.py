@@ -45,25 +45,25 @@ class Params:
         # actuator limits known to the controller (math.inf = unlimited)
         self.tau1_max = 5.0
         self.tau2_max = 10.0
-        self.acc_cap = 150.0      # rad/s^2: cap on design accelerations (binding when limits = inf)
-        self.rho = 0.6            # share of each acceleration budget built into the sqrt surfaces
-        self.c_t = 8.0            # 1/s: slope of the tilt surface near 0
-        self.c_a = 20.0           # 1/s: slope of the alpha-steering surface near 0
-        self.c_r = 12.0           # 1/s: slope of the roll surface near 0
-        self.k_s = 25.0           # 1/s: reaching rate inside the boundary layers
-        self.k_hold = 6.0         # 1/s: tilt-hold reaching rate during ROLL
+        self.acc_cap = 600.0      # rad/s^2: cap on design accelerations (binding when limits = inf)
+        self.rho = 0.26           # share of each acceleration budget built into the sqrt surfaces
+        self.c_t = 50.0           # 1/s: slope of the tilt surface near 0
+        self.c_a = 40.0           # 1/s: slope of the alpha-steering surface near 0
+        self.c_r = 50.0           # 1/s: slope of the roll surface near 0
+        self.k_s = 50.0           # 1/s: reaching rate inside the boundary layers
+        self.k_hold = 30.0        # 1/s: tilt-hold reaching rate during ROLL
         self.eps_in = 0.004       # rad: tilt error below which ROLL may start
-        self.eps_fine = 0.012     # rad: after the roll is done, re-touch a tilt above this
-        self.v_in = 0.005         # rad/s: tilt rate below which ROLL may start
+        self.eps_fine = 0.014     # rad: after the roll is done, re-touch a tilt above this
+        self.v_in = 0.008         # rad/s: tilt rate below which ROLL may start
         self.eps_out = 0.015      # rad: tilt error above which ROLL falls back to ORIENT
-        self.t_pred = 2.0         # s: horizon of the drift prediction that triggers a touch-up
+        self.t_pred = 0.7         # s: horizon of the drift prediction that triggers a touch-up
         self.chi_done = 0.003     # rad: roll error regarded as done (with |p| < v_in)
-        self.al_in = 0.005        # rad: alpha alignment error to leave ORIENT for MOVE
+        self.al_in = 0.003        # rad: alpha alignment error to leave ORIENT for MOVE
         self.dal_in = 0.05        # rad/s: alignment-error rate to leave ORIENT
         self.a_min = 0.3          # rad/s^2: below |A| the alpha target is frozen
         self.rate_w = 100.0       # rad/s: filter on the finite-difference rate of alpha_d
         self.obs_w = 60.0         # rad/s: bandwidth of the alpha/alpha' observer
-        self.c_m = 10.0           # 1/s: slope of the alpha-trim surface in MOVE
+        self.c_m = 8.5            # 1/s: slope of the alpha-trim surface in MOVE
         self.trim_max = 0.1       # rad: largest trim of u away from the move axis
         self.a_floor = 2.0        # rad/s^2: regularizes the trim when the along-u demand is small
         self.plan = 1             # 1: choose alpha branch (mod pi) minimizing A+C time
