@@ -1,7 +1,7 @@
 """Issue 5's requirements (a) and (b) for law 2, measured through the FMUs in fmpy at the
 communication steps masters use (1 ms and 10 ms): prints the figures and writes law2.md.
 (Requirement (c) is the Monte Carlo study, `cargo xtask montecarlo`.) A check that prints, not a
-test that fails: the requirements are not all met (docs/law2.md says why)."""
+test that fails (tests/python/test_law2.py holds the assertions)."""
 import argparse
 import math
 import pathlib
@@ -15,13 +15,10 @@ import cosim  # noqa: E402
 START = (math.pi / 2, math.pi / 4, math.pi / 4)  # paper Section 6
 TARGET = (math.pi / 6, math.pi / 3, math.pi / 2)  # paper Section 6
 ANGLES = ("phi", "theta", "psi")
-#: the "fast" tuning of docs/law2.md section 6 (a)
-FAST = {"law2_acc_cap": 400, "law2_c_tilt": 20, "law2_c_orient": 40, "law2_c_roll": 30, "law2_k_reach": 40}
 
 CASES = [
     # (requirement, label, limits, extra parameters, run length, deadline, overshoot bound %)
     ("a", "no limit, defaults", (1e9, 1e9), {}, 3.0, 1.0, 5.0),
-    ("a", "no limit, fast tuning", (1e9, 1e9), FAST, 3.0, 1.0, 5.0),
     ("b", "limits tau1 5, tau2 10 N.m", (5.0, 10.0), {}, 8.0, 5.0, math.inf),
 ]
 

@@ -2,13 +2,17 @@
 model the Rust port in src/law2.rs follows line by line), each closed over an independent plant:
 the FMU pair through fmpy against law2_reference.step + scipy on eq. (28)."""
 import math
+import sys
 
 import numpy as np
 import pytest
 
 import cosim
+from conftest import ROOT
 import independent as ind
 import law2_reference as ref
+
+sys.path.insert(0, str(ROOT / "study"))
 
 
 def reference_loop(stop, h, tau1_max, tau2_max):
@@ -45,14 +49,30 @@ def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits
 
 
 @pytest.mark.parametrize("h", [1e-3, 1e-2])
-@pytest.mark.parametrize("limits, stop, tol", [((1e9, 1e9), 3.0, 0.01), ((5.0, 10.0), 8.0, 0.05)])
+@pytest.mark.parametrize("limits, stop, tol", [((1e9, 1e9), 3.0, 0.01), ((5.0, 10.0), 8.0, 0.005)])
 def test_law2_reaches_the_paper_target(plant_fmu, controller_fmu, limits, stop, tol, h):
     """What the printed law cannot do: all three angles at the target (over the last 0.5 s of the
-    run), torques within their limits. These are the measured capabilities, not issue 5's targets
-    (docs/law2.md lists those and how far off they are)."""
+    run), torques within their limits."""
     r = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=h,
                           controller_start={"law": 2, "tau1_max": limits[0], "tau2_max": limits[1]})
     assert np.max(np.abs(r["tau1"])) <= limits[0] and np.max(np.abs(r["tau2"])) <= limits[1]
     last = r["time"] >= stop - 0.5
     for n, t in zip(["phi", "theta", "psi"], ind.TARGET):
         assert np.max(np.abs(r[n][last] - t)) < tol, (n, np.max(np.abs(r[n][last] - t)))
+
+
+@pytest.mark.parametrize("h", [1e-3, 1e-2])
+@pytest.mark.parametrize("req", ["a", "b"])
+def test_issue5_requirements_a_and_b(plant_fmu, controller_fmu, req, h):
+    """Issue 5: (a) no torque limit, each angle within 2 % of its step by 1.0 s for good, overshoot
+    <= 5 %; (b) |tau1| <= 5, |tau2| <= 10 N.m, within 2 % by 5 s, limits never exceeded. With the
+    controller's default parameters, as a master sampling at 1 ms or 10 ms runs it."""
+    import law2_requirements as lr
+    (_, _, (t1, t2), extra, stop, deadline, max_ov), = [c for c in lr.CASES if c[0] == req]
+    r = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=h,
+                          controller_start={"law": 2, "tau1_max": t1, "tau2_max": t2, **extra})
+    assert np.max(np.abs(r["tau1"])) <= t1 and np.max(np.abs(r["tau2"])) <= t2
+    for n, tg, x0 in zip(lr.ANGLES, lr.TARGET, lr.START):
+        assert lr.settling(r["time"], r[n], tg, x0) <= deadline, n
+        overshoot = max(0.0, float(np.max((r[n] - tg) * np.sign(tg - x0)))) / abs(tg - x0) * 100
+        assert overshoot <= max_ov, (n, overshoot)

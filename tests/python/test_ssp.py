@@ -230,14 +230,12 @@ def test_first_steps_differ_from_gauss_seidel_by_the_delay_only(master, ssp_prin
 
 @pytest.mark.parametrize("master", ["fmpy", "libcosim", "ecos"])
 def test_shipped_ssp_runs_to_the_end_in_every_master(master, ssp):
-    """As it is, the SSP runs its 2 s in each master without a refused step, and law 2 brings pitch
-    and yaw to the paper's target; roll is still in law 2's last (roll) phase at 2 s, later than in
-    the Gauss-Seidel loop because of the Jacobi schedule's extra step of delay."""
+    """As it is, the SSP runs its 2 s in each master without a refused step, and law 2 brings all
+    three angles to the paper's target despite the Jacobi schedule's extra step of delay."""
     info = M.SspInfo(ssp)
     got, failed = _run_master(master, ssp, info)
     assert not failed
     k, _, _ = M.aligned(got, got, info.step_size)
     assert k[-1] >= info.n_steps  # fmpy takes one step more (its time accumulates in floating point)
-    for name, target in (("theta", math.pi / 3), ("psi", math.pi / 2)):  # paper Section 6
+    for name, target in (("phi", math.pi / 6), ("theta", math.pi / 3), ("psi", math.pi / 2)):  # paper Section 6
         assert abs(got[name][-1] - target) < 0.01, (master, name, got[name][-1])
-    assert np.all(np.isfinite(got["phi"]))

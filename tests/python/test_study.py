@@ -60,5 +60,5 @@ def test_law2_requirements_check_prints_and_writes_its_table(fmu_dir, tmp_path):
                           "--out", str(tmp_path)], check=True, capture_output=True, text=True).stdout
     table = (tmp_path / "law2.md").read_text()
     rows = [l for l in table.splitlines() if l.startswith("| (")]
-    assert len(rows) == 6 and all(r in out for r in rows)
+    assert len(rows) == 4 and all(r in out for r in rows)
     assert all(r.count("|") == 10 for r in rows)  # nothing in a cell breaks the table
