@@ -232,6 +232,8 @@ def write_outputs(a, results, wall):
     plt.close(fig)
 
     verdict = "MET" if ok.mean() >= 0.95 and nan == 0 else "NOT MET"
+    if a.disturbance_scale < 1.0:
+        verdict += f" at {a.disturbance_scale:g} x the paper's disturbance bounds; (c) asks for 1 x"
     md = f"""# Monte Carlo robustness study, law {a.law}
 
 {len(results)} runs (seed {a.seed}), {a.step * 1e3:g} ms communication step, {a.stop_time:g} s each, torque limits
