@@ -25,7 +25,7 @@ ROOT = HERE.parent
 sys.path.insert(0, str(ROOT / "python"))
 
 D_BOUNDS = (0.2, 0.1, 0.3)  # paper Section 6: D1, D2, D3
-K1, K2 = 1 / 0.27, 1 / (0.27 + 0.105)  # eq. (26) with the plant's estimated inertias (findings.md)
+K1, K2, K4 = 1 / 0.27, 1 / (0.27 + 0.105), 1 / (0.03 + 0.17)  # eq. (26), the plant's estimated inertias (findings.md)
 TOL = 0.02  # rad, settled band (primary criterion)
 DEADLINE = 8.0  # s, issue 5 (c)
 
@@ -42,7 +42,7 @@ def sample_cases(n, seed):
             case=i,
             phi0=rng.uniform(-math.pi, math.pi), theta0=rng.uniform(-0.9, 0.9), psi0=rng.uniform(-math.pi, math.pi),
             phi_ref=rng.uniform(-math.pi, math.pi), theta_ref=rng.uniform(-0.9, 0.9), psi_ref=rng.uniform(-math.pi, math.pi),
-            k1_err=rng.uniform(-0.1, 0.1), k2_err=rng.uniform(-0.1, 0.1),
+            k1_err=rng.uniform(-0.1, 0.1), k2_err=rng.uniform(-0.1, 0.1), k4_unit=rng.uniform(-1.0, 1.0),
             **{f"d{j + 1}_freq": rng.uniform(0.1, 2.0) for j in range(3)},
             **{f"d{j + 1}_phase": rng.uniform(0, 2 * math.pi) for j in range(3)},
         ))
@@ -76,7 +76,7 @@ def chatter(t, x):
     return float(np.count_nonzero(np.diff(np.sign(d)) != 0) / (t[-1] - t[0]))
 
 
-def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0):
+def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0):
     import cosim  # shipped to the workers with upload_file
 
     plant = _materialize(plant_bytes, ".SphericalRobot.fmu")
@@ -95,6 +95,7 @@ def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, 
             plant_start={"phi0": case["phi0"], "theta0": case["theta0"], "psi0": case["psi0"]},
             controller_start={"law": law, "tau1_max": tau1_max, "tau2_max": tau2_max,
                               "k1": K1 * (1 + case["k1_err"]), "k2": K2 * (1 + case["k2_err"]),
+                              "law2_k4": K4 * (1 + k4_error * case["k4_unit"]),
                               "phi_ref": case["phi_ref"], "theta_ref": case["theta_ref"], "psi_ref": case["psi_ref"],
                               "phi": case["phi0"], "theta": case["theta0"], "psi": case["psi0"]},
             disturbance=disturbance)
@@ -147,6 +148,8 @@ def main(argv=None):
     ap.add_argument("--tau2-max", type=float, default=10.0)
     ap.add_argument("--stop-time", type=float, default=10.0)
     ap.add_argument("--step", type=float, default=1e-3)
+    ap.add_argument("--k4-error", type=float, default=0.0,
+                    help="law 2's k4 off by up to this fraction (uniform), like k1, k2 (default 0: exact)")
     ap.add_argument("--disturbance-scale", type=float, default=1.0,
                     help="amplitudes as a fraction of the paper's bounds (1 = D1, D2, D3 of Section 6; 0 = none)")
     ap.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
@@ -170,7 +173,7 @@ def main(argv=None):
         cases = sample_cases(a.runs, a.seed)
         t0 = time.time()
         futures = [client.submit(run_case, c, pb, cb, a.law, a.tau1_max, a.tau2_max, a.stop_time, a.step,
-                                 a.disturbance_scale, pure=False) for c in cases]
+                                 a.disturbance_scale, a.k4_error, pure=False) for c in cases]
         results = []
         for i, fut in enumerate(as_completed(futures), 1):
             results.append(fut.result())
@@ -251,7 +254,7 @@ bounds; wall time {wall:.0f} s.
 
 Sampled: start and target phi, psi uniform in [-pi, pi], theta uniform in [-0.9, 0.9] rad; the
 controller's k1, k2 each off by a uniform +-10 % from the plant's (eq. 26 with the estimated
-inertias); disturbances d_i(t) = s D_i sin(2 pi f_i t + phase_i) with the paper's bounds D = (0.2, 0.1,
+inertias), law 2's k4 by up to +-{100 * a.k4_error:g} %; disturbances d_i(t) = s D_i sin(2 pi f_i t + phase_i) with the paper's bounds D = (0.2, 0.1,
 0.3) rad/s2 (Section 6) scaled by s = {a.disturbance_scale:g}, f_i uniform in [0.1, 2] Hz, random phases.
 
 ![settling time](montecarlo_settling.png)
