@@ -6,9 +6,9 @@
 use crate::fmi2::{Failure, Logger, Model, Phase, Values};
 use crate::hsmc::{Measurement, Output};
 use crate::models::hsmc_controller::{self, md::vr as cv};
-use crate::models::spherical_robot::{self, md::vr as pv};
-use crate::models::HsmcController;
-use crate::plant::{Gains, Inputs, SleeveModel, State};
+use crate::models::spherical_robot;
+use crate::models::{HsmcController, SphericalRobot};
+use crate::plant::{Gains, Inputs, State};
 
 /// One communication point: what the controller measured and what it commanded.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -55,9 +55,8 @@ impl Scenario {
         let mut controller = Values::from_start(&hsmc_controller::md::DESCRIPTION);
         controller[cv::law] = law;
         Scenario {
-            start: State::new([pv[pv::phi0], pv[pv::theta0], pv[pv::psi0]], [pv[pv::p0], pv[pv::q0], pv[pv::r0]],
-                pv[pv::omega_sleeve0], pv[pv::alpha0]),
-            plant: Gains::from_inertias(pv[pv::I1x], pv[pv::I1y], pv[pv::I2x], pv[pv::I2y], pv[pv::I3x], SleeveModel::Published),
+            start: SphericalRobot::initial_state(&pv),
+            plant: SphericalRobot::gains(&pv),
             controller,
             h,
             t_end,

@@ -91,7 +91,7 @@ fn reference(v: &Values) -> [f64; 3] {
 }
 
 impl HsmcController {
-    fn paper_law(&mut self, v: &mut Values, log: &Logger) -> ModelResult {
+    fn paper_law(&mut self, v: &mut Values, log: &Logger) {
         let out = law(&measurement(v), &reference(v), &params(v));
         if out.singular && !self.singular {
             log.warning(format_args!(
@@ -113,10 +113,9 @@ impl HsmcController {
         v[vr::mode] = -1;
         v[vr::tilt] = 0.0;
         v[vr::roll_error] = 0.0;
-        Ok(())
     }
 
-    fn sequenced_law(&mut self, v: &mut Values) -> ModelResult {
+    fn sequenced_law(&mut self, v: &mut Values) {
         let m = measurement(v);
         let memory = self.law2.unwrap_or_else(|| law2::Internal::new(m.alpha));
         let (out, next) = law2::step(&law2_params(v), &memory, &m, &reference(v), self.h_prev);
@@ -130,7 +129,6 @@ impl HsmcController {
         v[vr::mode] = out.mode;
         v[vr::tilt] = out.gamma;
         v[vr::roll_error] = out.chi;
-        Ok(())
     }
 }
 
@@ -143,9 +141,9 @@ impl Model for HsmcController {
 
     fn calculate(&mut self, v: &mut Values, _phase: Phase, log: &Logger) -> ModelResult {
         if v[vr::law] == 2 {
-            self.sequenced_law(v)?;
+            self.sequenced_law(v);
         } else {
-            self.paper_law(v, log)?;
+            self.paper_law(v, log);
         }
         if !(v[vr::tau1].is_finite() && v[vr::tau2].is_finite()) {
             return Err(Failure::Error(format!(

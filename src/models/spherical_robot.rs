@@ -22,12 +22,14 @@ pub struct SphericalRobot {
 }
 
 impl SphericalRobot {
-    fn gains(v: &Values) -> Gains {
+    /// Eq. (26) from the inertia parameters, and the chosen sleeve equation.
+    pub fn gains(v: &Values) -> Gains {
         let sleeve = if v[vr::sleeve_model] == 1 { SleeveModel::TorqueBalance } else { SleeveModel::Published };
         Gains::from_inertias(v[vr::I1x], v[vr::I1y], v[vr::I2x], v[vr::I2y], v[vr::I3x], sleeve)
     }
 
-    fn initial_state(v: &Values) -> State {
+    /// The initial state from the parameters phi0 .. alpha0.
+    pub fn initial_state(v: &Values) -> State {
         State::new([v[vr::phi0], v[vr::theta0], v[vr::psi0]], [v[vr::p0], v[vr::q0], v[vr::r0]], v[vr::omega_sleeve0], v[vr::alpha0])
     }
 
