@@ -11,6 +11,7 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "python"))
 import cosim  # noqa: E402
+from metrics import step_response  # noqa: E402  (study/, beside this file)
 
 START = (math.pi / 2, math.pi / 4, math.pi / 4)  # paper Section 6
 TARGET = (math.pi / 6, math.pi / 3, math.pi / 2)  # paper Section 6
@@ -23,12 +24,11 @@ CASES = [
 ]
 
 
-def settling(t, x, target, x0, band=0.02):
-    """Last entry into the +-2 % (of the step) band for good; inf if it ends outside."""
-    bad = np.nonzero(np.abs(x - target) > band * abs(target - x0))[0]
-    if len(bad) and bad[-1] == len(t) - 1:
-        return math.inf
-    return float(t[bad[-1] + 1]) if len(bad) else 0.0
+def settling_and_overshoot(t, x, target, x0):
+    """2 % settling time (inf if the run ends outside the band) and overshoot in %, as the study
+    defines them (study/metrics.py)."""
+    r = step_response(t, x, x0, target)
+    return (math.inf if r["settling"] is None else r["settling"]), r["overshoot"]
 
 
 def main(argv=None):
@@ -48,8 +48,7 @@ def main(argv=None):
                                   controller_start={"law": 2, "tau1_max": t1, "tau2_max": t2, **extra})
             cells, ok = [], True
             for n, tg, x0 in zip(ANGLES, TARGET, START):
-                ts = settling(r["time"], r[n], tg, x0)
-                ov = max(0.0, float(np.max((r[n] - tg) * np.sign(tg - x0)))) / abs(tg - x0) * 100
+                ts, ov = settling_and_overshoot(r["time"], r[n], tg, x0)
                 ok &= ts <= deadline and ov <= max_ov
                 cells.append(f"{ts:.2f} s, {ov:.1f} %" if math.isfinite(ts) else f"not settled, {ov:.1f} %")
             p1, p2 = float(np.max(np.abs(r["tau1"]))), float(np.max(np.abs(r["tau2"])))

@@ -73,6 +73,6 @@ def test_issue5_requirements_a_and_b(plant_fmu, controller_fmu, req, h):
                           controller_start={"law": 2, "tau1_max": t1, "tau2_max": t2, **extra})
     assert np.max(np.abs(r["tau1"])) <= t1 and np.max(np.abs(r["tau2"])) <= t2
     for n, tg, x0 in zip(lr.ANGLES, lr.TARGET, lr.START):
-        assert lr.settling(r["time"], r[n], tg, x0) <= deadline, n
-        overshoot = max(0.0, float(np.max((r[n] - tg) * np.sign(tg - x0)))) / abs(tg - x0) * 100
+        settling, overshoot = lr.settling_and_overshoot(r["time"], r[n], tg, x0)
+        assert settling <= deadline, (n, settling)
         assert overshoot <= max_ov, (n, overshoot)
