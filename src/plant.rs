@@ -67,10 +67,11 @@ pub fn euler_rates(phi: f64, theta: f64, p: f64, q: f64, r: f64) -> [f64; 3] {
 /// Eq. (5) from (sin phi, cos phi), sin theta and cos theta (a caller may pass a regularized
 /// cos theta).
 pub fn euler_rates_sc((sf, cf): (f64, f64), st: f64, ct: f64, p: f64, q: f64, r: f64) -> [f64; 3] {
+    let psi_dot = (q * sf + r * cf) * (1.0 / ct); // eq. (5)
     [
-        p + (q * sf + r * cf) * st / ct, // eq. (5)
-        q * cf - r * sf,                 // eq. (5)
-        (q * sf + r * cf) / ct,          // eq. (5)
+        p + psi_dot * st, // eq. (5): p + (q sin phi + r cos phi) tan theta
+        q * cf - r * sf,  // eq. (5)
+        psi_dot,
     ]
 }
 
@@ -82,6 +83,36 @@ pub fn disturbance_rates(phi: f64, theta: f64, d: &[f64; 3]) -> [f64; 3] {
     let (sf, cf) = phi.sin_cos();
     let (st, ct) = theta.sin_cos();
     [d[0] - d[2] * st, d[1] * cf + d[2] * sf * ct, -d[1] * sf + d[2] * cf * ct]
+}
+
+/// [`disturbance_rates`] from the attitude quaternion (any norm) instead of the Euler angles: with
+/// R = Rz(psi) Ry(theta) Rx(phi), R20 = -sin(theta), R21 = sin(phi) cos(theta) and
+/// R22 = cos(phi) cos(theta), so no trigonometric call is needed (the cos(theta) that divides is
+/// |(R21, R22)|; the map is undefined where it vanishes, as in Euler form).
+pub fn disturbance_rates_quat(quat: &Quaternion<f64>, d: &[f64; 3]) -> [f64; 3] {
+    let (w, x, y, z) = (quat.w, quat.i, quat.j, quat.k);
+    let n = 1.0 / (w * w + x * x + y * y + z * z);
+    let r20 = 2.0 * (x * z - w * y) * n;
+    let r21 = 2.0 * (y * z + w * x) * n;
+    let r22 = (w * w - x * x - y * y + z * z) * n;
+    let ct = r21.hypot(r22);
+    let (sf, cf) = if ct > 0.0 { (r21 / ct, r22 / ct) } else { (0.0, 1.0) };
+    [d[0] + d[2] * r20, d[1] * cf + d[2] * r21, -d[1] * sf + d[2] * r22]
+}
+
+/// sin and cos of a + da from (s, c) = those of a. For |da| <= 0.05 (a substep turns the
+/// sleeve by at most [`MAX_TURN_PER_SUBSTEP`]) the Taylor series of sin da and cos da to da^9
+/// and da^8 (remainder below 1e-20) and the addition theorem replace two libm calls per RK4
+/// stage; a larger da falls back to sin_cos.
+#[inline]
+fn sin_cos_shifted((s, c): (f64, f64), a: f64, da: f64) -> (f64, f64) {
+    if da.abs() > 0.05 {
+        return (a + da).sin_cos();
+    }
+    let d2 = da * da;
+    let sd = da * (1.0 - d2 * (1.0 / 6.0) * (1.0 - d2 * (1.0 / 20.0) * (1.0 - d2 * (1.0 / 42.0) * (1.0 - d2 * (1.0 / 72.0)))));
+    let cd = 1.0 - d2 * 0.5 * (1.0 - d2 * (1.0 / 12.0) * (1.0 - d2 * (1.0 / 30.0) * (1.0 - d2 * (1.0 / 56.0))));
+    (s * cd + c * sd, c * cd - s * sd)
 }
 
 /// Eq. (28) as printed (with the disturbances of eq. 31 mapped to the body rates): the
@@ -166,17 +197,12 @@ impl State {
         }
     }
 
-    fn deriv(quat: &Quaternion<f64>, omega: &Vector3<f64>, z7: f64, alpha: f64, u: &Inputs, k: &Gains) -> Deriv {
+    /// The derivative at one RK4 stage; `(sa, ca)` = (sin alpha, cos alpha).
+    #[inline(always)]
+    fn deriv(quat: &Quaternion<f64>, omega: &Vector3<f64>, z7: f64, (sa, ca): (f64, f64), u: &Inputs, k: &Gains) -> Deriv {
         // Kinematics: q' = q (x) (0, omega) / 2, the singularity-free form of eq. (5).
         let qdot = quat * Quaternion::new(0.0, omega.x, omega.y, omega.z) * 0.5;
-        let w = if u.d == [0.0; 3] {
-            [0.0; 3]
-        } else {
-            // sin/cos of phi and theta from the quaternion (no unwrapping needed here).
-            let (phi, theta, _) = UnitQuaternion::new_unchecked(*quat).euler_angles();
-            disturbance_rates(phi, theta, &u.d)
-        };
-        let (sa, ca) = alpha.sin_cos();
+        let w = if u.d == [0.0; 3] { [0.0; 3] } else { disturbance_rates_quat(quat, &u.d) };
         Deriv {
             quat: qdot,
             omega: Vector3::new(
@@ -191,7 +217,7 @@ impl State {
 
     /// One classic RK4 step of eq. (28) in quaternion form, inputs held, Euler angles updated.
     pub fn rk4(&self, u: &Inputs, k: &Gains, h: f64) -> State {
-        let mut s = self.rk4_attitude(u, k, h);
+        let mut s = self.rk4_attitude(self.alpha.sin_cos(), u, k, h);
         s.update_euler();
         s
     }
@@ -203,19 +229,21 @@ impl State {
         self.euler = continuous_euler(&Quaternion::new(w, i, j, k), &self.euler);
     }
 
-    /// One RK4 step; `euler` is left as it was.
-    fn rk4_attitude(&self, u: &Inputs, k: &Gains, h: f64) -> State {
+    /// One RK4 step; `euler` is left as it was. `sc0` = (sin, cos) of `self.alpha`.
+    fn rk4_attitude(&self, sc0: (f64, f64), u: &Inputs, k: &Gains, h: f64) -> State {
         let q0 = Quaternion::new(self.quat[0], self.quat[1], self.quat[2], self.quat[3]);
         let w0 = Vector3::from(self.omega);
         let (z0, a0) = (self.z7, self.alpha);
-        let k1 = Self::deriv(&q0, &w0, z0, a0, u, k);
-        let at = |d: &Deriv, s: f64| (q0 + d.quat * s, w0 + d.omega * s, z0 + d.z7 * s, a0 + d.alpha * s);
-        let (q, w, z, a) = at(&k1, h / 2.0);
-        let k2 = Self::deriv(&q, &w, z, a, u, k);
-        let (q, w, z, a) = at(&k2, h / 2.0);
-        let k3 = Self::deriv(&q, &w, z, a, u, k);
-        let (q, w, z, a) = at(&k3, h);
-        let k4 = Self::deriv(&q, &w, z, a, u, k);
+        let k1 = Self::deriv(&q0, &w0, z0, sc0, u, k);
+        // A stage's alpha is a0 + da with |da| <= one substep's sleeve turn, so its sine and
+        // cosine come from those of a0 (see `sin_cos_shifted`).
+        let at = |d: &Deriv, s: f64| (q0 + d.quat * s, w0 + d.omega * s, z0 + d.z7 * s, sin_cos_shifted(sc0, a0, d.alpha * s));
+        let (q, w, z, sc) = at(&k1, h / 2.0);
+        let k2 = Self::deriv(&q, &w, z, sc, u, k);
+        let (q, w, z, sc) = at(&k2, h / 2.0);
+        let k3 = Self::deriv(&q, &w, z, sc, u, k);
+        let (q, w, z, sc) = at(&k3, h);
+        let k4 = Self::deriv(&q, &w, z, sc, u, k);
         let s = h / 6.0;
         let quat = (q0 + (k1.quat + k2.quat * 2.0 + k3.quat * 2.0 + k4.quat) * s).normalize();
         let omega = w0 + (k1.omega + k2.omega * 2.0 + k3.omega * 2.0 + k4.omega) * s;
@@ -235,7 +263,7 @@ impl State {
         let hs = h / n as f64;
         let mut s = *self;
         for i in 1..=n {
-            s = s.rk4_attitude(u, k, hs);
+            s = s.rk4_attitude(s.alpha.sin_cos(), u, k, hs);
             if i % EULER_EVERY == 0 || i == n {
                 s.update_euler();
             }
@@ -244,12 +272,39 @@ impl State {
     }
 }
 
+/// The ZYX Euler angles (phi, theta, psi) of a unit quaternion, theta in [-pi/2, pi/2], from the
+/// entries of R = Rz(psi) Ry(theta) Rx(phi): R20 = -sin(theta), (R21, R22) = cos(theta) (sin phi,
+/// cos phi), (R10, R00) = cos(theta) (sin psi, cos psi). Three atan2, no division (nalgebra's
+/// `euler_angles` also takes cos(theta) and divides by it); undefined where cos(theta) = 0,
+/// which the plant refuses to reach.
+fn euler_zyx(q: &Quaternion<f64>) -> (f64, f64, f64) {
+    let (w, x, y, z) = (q.w, q.i, q.j, q.k);
+    let r20 = 2.0 * (x * z - w * y);
+    let r21 = 2.0 * (y * z + w * x);
+    let r22 = 1.0 - 2.0 * (x * x + y * y);
+    let r10 = 2.0 * (x * y + w * z);
+    let r00 = 1.0 - 2.0 * (y * y + z * z);
+    (r21.atan2(r22), (-r20).atan2((r21 * r21 + r22 * r22).sqrt()), r10.atan2(r00))
+}
+
+/// `y` rounded to the nearest integer (halves away from zero), for |y| < 2^52: the integer
+/// conversion stays in registers where `f64::round` is a libm call on baseline x86-64. NaN
+/// gives 0 (the caller's state check catches a NaN state).
+#[inline]
+fn whole_turns(y: f64) -> f64 {
+    if y >= 0.0 {
+        (y + 0.5) as i64 as f64
+    } else {
+        -((0.5 - y) as i64 as f64)
+    }
+}
+
 /// The Euler angles of `quat` nearest to `prev` among the equivalent triples
 /// (phi, theta, psi) and (phi + pi, pi - theta, psi + pi), each shifted by whole turns: the
 /// continuous angles eq. (28) integrates.
 pub fn continuous_euler(quat: &Quaternion<f64>, prev: &[f64; 3]) -> [f64; 3] {
-    let (phi, theta, psi) = UnitQuaternion::new_unchecked(*quat).euler_angles();
-    let near = |x: f64, to: f64| x + TAU * ((to - x) / TAU).round();
+    let (phi, theta, psi) = euler_zyx(quat);
+    let near = |x: f64, to: f64| x + TAU * whole_turns((to - x) * (1.0 / TAU));
     let a = [near(phi, prev[0]), near(theta, prev[1]), near(psi, prev[2])];
     let b = [near(phi + PI, prev[0]), near(PI - theta, prev[1]), near(psi + PI, prev[2])];
     let dist = |c: &[f64; 3]| (0..3).map(|i| (c[i] - prev[i]).abs()).sum::<f64>();

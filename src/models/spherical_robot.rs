@@ -1,7 +1,7 @@
 //! SphericalRobot: the plant of eq. (28) behind the FMI layer. Variables: modelDescription/SphericalRobot.xml.
 
 use crate::fmi2::{Failure, Logger, Model, ModelDescription, ModelResult, Phase, Values};
-use crate::plant::{euler_rates, Gains, Inputs, SleeveModel, State, MAX_SUBSTEPS};
+use crate::plant::{euler_rates_sc, Gains, Inputs, SleeveModel, State, MAX_SUBSTEPS};
 use serde::{Deserialize, Serialize};
 
 /// Generated from modelDescription/SphericalRobot.xml.
@@ -37,10 +37,11 @@ impl SphericalRobot {
         Inputs { tau1: v[vr::tau1], tau2: v[vr::tau2], d: [v[vr::d1], v[vr::d2], v[vr::d3]] }
     }
 
-    fn write_outputs(&self, v: &mut Values) {
+    /// Writes the outputs from the state; `(st, ct)` = (sin, cos) of theta.
+    fn write_outputs(&self, v: &mut Values, (st, ct): (f64, f64)) {
         let [phi, theta, psi] = self.state.euler;
         let [p, q, r] = self.state.omega;
-        let rates = euler_rates(phi, theta, p, q, r); // eq. (5)
+        let rates = euler_rates_sc(phi.sin_cos(), st, ct, p, q, r); // eq. (5)
         v[vr::phi] = phi;
         v[vr::theta] = theta;
         v[vr::psi] = psi;
@@ -84,14 +85,17 @@ impl Model for SphericalRobot {
             self.check_parameters(v)?;
             self.gains = Self::gains(v);
             self.state = Self::initial_state(v);
+            self.write_outputs(v, self.state.euler[1].sin_cos());
         }
-        self.write_outputs(v);
+        // After initialization the outputs are functions of the state alone (no direct
+        // feedthrough from tau or d), and every change of the state writes them.
         Ok(())
     }
 
     fn exit_initialization(&mut self, v: &mut Values, _log: &Logger) -> ModelResult {
         self.gains = Self::gains(v);
         self.state = Self::initial_state(v);
+        self.write_outputs(v, self.state.euler[1].sin_cos());
         Ok(())
     }
 
@@ -110,7 +114,8 @@ impl Model for SphericalRobot {
                 u.tau1, u.tau2
             )));
         }
-        if next.euler[1].cos().abs() < GIMBAL_LOCK {
+        let sc_theta = next.euler[1].sin_cos();
+        if sc_theta.1.abs() < GIMBAL_LOCK {
             return Err(Failure::Discard(format!(
                 "theta = {} reaches the Euler singularity: phi, psi and their rates are undefined there",
                 next.euler[1]
@@ -121,7 +126,7 @@ impl Model for SphericalRobot {
         }
         self.state = next;
         self.last_substeps = n;
-        self.write_outputs(v);
+        self.write_outputs(v, sc_theta);
         Ok(())
     }
 }
