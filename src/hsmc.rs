@@ -109,7 +109,8 @@ pub fn terms(phi: f64, theta: f64, cos_theta: f64, rates: &[f64; 3], alpha: f64,
 /// [`terms`] from the sines and cosines, each computed once by the caller.
 fn terms_sc((sf, cf): (f64, f64), st: f64, cos_theta: f64, rates: &[f64; 3], (sa, ca): (f64, f64), k2: f64, f2: F2) -> Terms {
     let [e12, e22, e32] = *rates;
-    let tt = st / cos_theta;
+    let sec = 1.0 / cos_theta;
+    let tt = st * sec;
     let (sfa, cfa) = (sf * ca + cf * sa, cf * ca - sf * sa);
     Terms {
         f1: e12 * e22 * tt + e22 * e32 * st * tt + e22 * e32 * cos_theta, // eq. (31)
@@ -117,16 +118,18 @@ fn terms_sc((sf, cf): (f64, f64), st: f64, cos_theta: f64, rates: &[f64; 3], (sa
             F2::Printed => -e12 * e32 * st,           // eq. (31) as printed
             F2::Corrected => -e12 * e32 * cos_theta, // erratum 1 (findings.md)
         },
-        f3: e12 * e22 / cos_theta + e22 * e32 * tt, // eq. (31)
+        f3: e12 * e22 * sec + e22 * e32 * tt,       // eq. (31)
         big_f1: k2 * tt * sfa,                      // eq. (31): F1 = k2 tan(e21)(sin e11 cos e41 + cos e11 sin e41)
         big_f2: k2 * cfa,                           // eq. (31): F2 = k2 (cos e11 cos e41 - sin e11 sin e41)
-        big_f3: k2 / cos_theta * sfa,               // eq. (31): F3 = k2 / cos(e21) (sin e11 cos e41 + cos e11 sin e41)
+        big_f3: k2 * sec * sfa,                     // eq. (31): F3 = k2 / cos(e21) (sin e11 cos e41 + cos e11 sin e41)
     }
 }
 
 /// Eqs. (35), (43), (50), (52), (57): the torques for measurement `m` and reference
 /// `r` = [phi_d, theta_d, psi_d] (constant references: their derivatives are zero).
 pub fn law(m: &Measurement, r: &[f64; 3], k: &Params) -> Output {
+    // Taken first, off the dependency chain that ends in tau1 (a division there would wait).
+    let inv_k1 = 1.0 / k.k1;
     let (st, ct) = m.theta.sin_cos();
     let (cos_theta, sing_cos) = regularize(ct);
     let sc_phi = m.phi.sin_cos();
@@ -148,7 +151,7 @@ pub fn law(m: &Measurement, r: &[f64; 3], k: &Params) -> Output {
         / den;
     let tau2_sat = tau2.clamp(-k.tau2_max, k.tau2_max);
     // eq. (57), with the tau2 actually applied
-    let tau1 = -(k.p1_prime * sw(s1) + k.p2_prime * s1 + k.c1 * phi_dot + t.f1 + t.big_f1 * tau2_sat) / k.k1;
+    let tau1 = -(k.p1_prime * sw(s1) + k.p2_prime * s1 + k.c1 * phi_dot + t.f1 + t.big_f1 * tau2_sat) * inv_k1;
     let tau1_sat = tau1.clamp(-k.tau1_max, k.tau1_max);
     Output {
         tau1: tau1_sat,

@@ -314,3 +314,22 @@ pub fn continuous_euler(quat: &Quaternion<f64>, prev: &[f64; 3]) -> [f64; 3] {
         a
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::sin_cos_shifted;
+
+    #[test]
+    fn shifted_sine_and_cosine_match_libm_on_both_branches() {
+        for i in 0..2001 {
+            let a = -7.0 + 0.007 * i as f64;
+            // |da| up to 0.2: the series below 0.05, the fallback above.
+            let da = 0.2 * ((i as f64) * 0.61).sin();
+            let (s, c) = sin_cos_shifted(a.sin_cos(), a, da);
+            let (se, ce) = (a + da).sin_cos();
+            // The addition theorem rounds two products and a sum: a few ulps of 1, far below the
+            // RK4 truncation error it feeds.
+            assert!((s - se).abs() < 1e-15 && (c - ce).abs() < 1e-15, "a {a} da {da}: {s} {c} vs {se} {ce}");
+        }
+    }
+}

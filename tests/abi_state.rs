@@ -417,3 +417,28 @@ fn states_left_at_free_instance_are_released() {
         drop(i);
     }
 }
+
+#[test]
+fn a_restored_state_brings_back_its_parameters_into_the_law() {
+    // The controller derives its law parameters once per parameter change (a cache beside the
+    // variables): restoring an FMU state taken before a tunable change must bring the law back
+    // to the old parameters, for the paper's law and for law 2.
+    let c = controller();
+    for (law, tunable, output) in [(0, "c1", "s1"), (2, "law2_k_reach", "tau2"), (2, "law2_c_orient", "tau1")] {
+        let i = c.instance(&format!("restore-params-{law}-{tunable}"));
+        assert_eq!(i.set_integer(&[c.vr("law")], &[law]), OK);
+        i.init();
+        // A measurement off the reference, so the law acts.
+        assert_eq!(i.set_real(&[c.vr("phi"), c.vr("q"), c.vr("r")], &[0.3, 0.4, -0.2]), OK);
+        let before = i.real(c.vr(output));
+        let mut s = i.new_state();
+        let x = c.var(tunable).start.unwrap();
+        assert_eq!(i.set_real(&[c.vr(tunable)], &[0.25 * x]), OK, "{:?}", i.logs());
+        let changed = i.real(c.vr(output));
+        assert_ne!(changed.to_bits(), before.to_bits(), "law {law}: {tunable} had no effect on {output}");
+        assert_eq!(i.set_state(s), OK);
+        assert_eq!(i.real(c.vr(tunable)), x);
+        assert_eq!(i.real(c.vr(output)).to_bits(), before.to_bits(), "law {law}: {output} after restoring {tunable}");
+        assert_eq!(i.free_state(&mut s), OK);
+    }
+}

@@ -130,3 +130,22 @@ fn angles_are_continuous_not_wrapped() {
     // 10 rad/s about the long axis for 1 s: phi winds to about 10 rad, not wrapped to (-pi, pi].
     assert!((x.euler[0] - 10.0).abs() < 1e-6, "{:?}", x.euler);
 }
+
+#[test]
+fn quaternion_disturbance_map_equals_the_euler_one_at_any_norm() {
+    use nalgebra::{Quaternion, UnitQuaternion};
+    use spherical_hsmc::plant::{disturbance_rates, disturbance_rates_quat};
+    let d = [0.2, -0.1, 0.3];
+    for i in 0..200 {
+        let t = i as f64;
+        let (phi, theta, psi) = (3.0 * (0.37 * t).sin(), 1.5 * (0.53 * t).cos(), 3.0 * (0.71 * t).sin());
+        let q = UnitQuaternion::from_euler_angles(phi, theta, psi);
+        // RK4 stage quaternions are not of unit norm: the map must not depend on it.
+        let scale = 1.0 + 0.01 * (t * 0.9).sin();
+        let w = disturbance_rates_quat(&(Quaternion::new(q.w, q.i, q.j, q.k) * scale), &d);
+        let e = disturbance_rates(phi, theta, &d);
+        for j in 0..3 {
+            assert!((w[j] - e[j]).abs() < 1e-13, "{i}/{j}: {w:?} vs {e:?}");
+        }
+    }
+}

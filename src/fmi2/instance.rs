@@ -39,6 +39,22 @@ const fn tag(guid: &str) -> u64 {
     h
 }
 
+/// May `v` be set in state `fsm` (FMI 2.0 section 2.2.7)?
+#[inline]
+fn settable_in(v: &Variable, fsm: Fsm) -> bool {
+    match fsm {
+        Fsm::Instantiated | Fsm::InitializationMode => v.settable_before_init(),
+        Fsm::StepComplete => v.settable_after_init(),
+        _ => false,
+    }
+}
+
+/// Is `x` a finite value within `v`'s [min, max]?
+#[inline]
+fn in_range(v: &Variable, x: f64) -> bool {
+    x.is_finite() && x >= v.min && x <= v.max
+}
+
 #[repr(C)]
 pub struct Instance<M: Model> {
     /// First field, so a component pointer can be checked before anything else is read.
@@ -49,6 +65,9 @@ pub struct Instance<M: Model> {
     values: Values,
     /// Inputs or parameters changed since outputs were last calculated.
     dirty: bool,
+    /// Parameters may have changed since the model last derived from them
+    /// ([`Model::parameters_changed`]). Not part of an FMU state: set again on restoring one.
+    params_dirty: bool,
     model: M,
     /// FMU states handed out by this instance and not yet freed: a pointer not in this list is
     /// refused rather than dereferenced, and the rest are freed with the instance.
@@ -66,6 +85,7 @@ impl<M: Model> Instance<M> {
             time: 0.0,
             values: Values::from_start(M::DESCRIPTION),
             dirty: true,
+            params_dirty: true,
             model: M::new(),
             states: Vec::new(),
         }
@@ -119,6 +139,10 @@ impl<M: Model> Instance<M> {
 
     fn refresh(&mut self, func: &str) -> fmi2Status {
         if self.dirty {
+            if self.params_dirty {
+                self.model.parameters_changed(&self.values);
+                self.params_dirty = false;
+            }
             let phase = self.phase();
             if let Err(f) = self.model.calculate(&mut self.values, phase, &self.log) {
                 return self.apply_failure(func, f);
@@ -206,12 +230,7 @@ impl<M: Model> Instance<M> {
 
     /// May this variable be set now?
     fn check_settable(&mut self, func: &str, v: &Variable) -> fmi2Status {
-        let ok = match self.fsm {
-            Fsm::Instantiated | Fsm::InitializationMode => v.settable_before_init(),
-            Fsm::StepComplete => v.settable_after_init(),
-            _ => false,
-        };
-        if ok {
+        if settable_in(v, self.fsm) {
             return fmi2OK;
         }
         let why = match (v.causality, v.variability) {
@@ -241,6 +260,23 @@ impl<M: Model> Instance<M> {
             return fmi2Error;
         }
         // Everything is checked before anything is written: a refused call changes no value.
+        // The common case, every value acceptable, is one pass of plain comparisons; only a
+        // refused call goes through the checks below, which say why.
+        let fsm = self.fsm;
+        let mut parameter = false;
+        let acceptable = vrs.iter().enumerate().all(|(i, &vr)| {
+            M::DESCRIPTION.variable(vr).is_some_and(|v| {
+                parameter |= v.causality == Causality::Parameter;
+                v.var_type == ty && settable_in(v, fsm) && (ty == VarType::Boolean || in_range(v, value(i)))
+            })
+        });
+        if acceptable {
+            if !vrs.is_empty() {
+                self.dirty = true;
+                self.params_dirty |= parameter;
+            }
+            return fmi2OK;
+        }
         for (i, &vr) in vrs.iter().enumerate() {
             let v = match self.lookup(func, vr, ty) {
                 Ok(v) => v,
@@ -362,6 +398,7 @@ impl<M: Model> Instance<M> {
         self.model = M::new();
         self.time = 0.0;
         self.dirty = true;
+        self.params_dirty = true;
         self.fsm = Fsm::Instantiated;
         fmi2OK
     }
@@ -445,6 +482,7 @@ impl<M: Model> Instance<M> {
         self.dirty = snap.dirty;
         self.values.clone_from(&snap.values);
         self.model = snap.model.clone();
+        self.params_dirty = true;
         fmi2OK
     }
 

@@ -131,7 +131,19 @@ impl Logger {
                 || self.is_enabled(category))
     }
 
+    #[inline]
     pub fn log(&self, status: fmi2Status, category: &'static str, args: fmt::Arguments) {
+        // Fast exit without a call when logging is off (every FMI call traces itself).
+        let always = matches!(status, fmi2Status::fmi2Error | fmi2Status::fmi2Fatal | fmi2Status::fmi2Discard);
+        if self.callback.is_none() || !(always || self.logging_on) {
+            return;
+        }
+        self.emit(status, category, args);
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn emit(&self, status: fmi2Status, category: &'static str, args: fmt::Arguments) {
         if !self.wants(status, category) {
             return;
         }
@@ -153,19 +165,24 @@ impl Logger {
         }
     }
 
+    #[inline]
     pub fn error(&self, args: fmt::Arguments) {
         self.log(fmi2Status::fmi2Error, CAT_ERROR, args)
     }
+    #[inline]
     pub fn discard(&self, args: fmt::Arguments) {
         self.log(fmi2Status::fmi2Discard, CAT_DISCARD, args)
     }
+    #[inline]
     pub fn warning(&self, args: fmt::Arguments) {
         self.log(fmi2Status::fmi2Warning, CAT_WARNING, args)
     }
     /// A model event (singular attitude, saturation): status OK, category logEvents.
+    #[inline]
     pub fn event(&self, args: fmt::Arguments) {
         self.log(fmi2Status::fmi2OK, CAT_EVENTS, args)
     }
+    #[inline]
     pub fn trace(&self, args: fmt::Arguments) {
         self.log(fmi2Status::fmi2OK, CAT_ALL, args)
     }

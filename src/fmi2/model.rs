@@ -36,10 +36,17 @@ pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
     fn new() -> Self;
 
     /// Checks the parameter values (the layer has already checked types, finiteness and min/max).
-    /// Called on fmi2ExitInitializationMode and after a tunable parameter changed.
+    /// Called on fmi2ExitInitializationMode (tunable parameters set later are checked against
+    /// their min/max by the layer only).
     fn check_parameters(&self, _values: &Values) -> ModelResult {
         Ok(())
     }
+
+    /// Derives from the parameters what the equations need (the layer calls it before
+    /// `calculate` after instantiation, fmi2Reset, a set of any parameter and a restored FMU
+    /// state). What it stores is a cache of `values`: mark it `#[serde(skip)]` and recompute it
+    /// in `calculate` if absent.
+    fn parameters_changed(&mut self, _values: &Values) {}
 
     /// Computes calculated parameters and outputs from the current values. The layer calls it
     /// before outputs are read whenever inputs or parameters changed since the last call.

@@ -30,6 +30,9 @@ pub struct HsmcController {
     law2_next: Option<law2::Internal>,
     /// Time since the previous communication point.
     h_prev: f64,
+    /// Both laws' parameter sets, derived from the variables when a parameter changes.
+    #[serde(skip)]
+    derived: Option<(Params, law2::Params)>,
 }
 
 /// The paper law's parameters from the variable store.
@@ -91,8 +94,12 @@ fn reference(v: &Values) -> [f64; 3] {
 }
 
 impl HsmcController {
+    fn derived(&mut self, v: &Values) -> &(Params, law2::Params) {
+        self.derived.get_or_insert_with(|| (params(v), law2_params(v)))
+    }
+
     fn paper_law(&mut self, v: &mut Values, log: &Logger) {
-        let out = law(&measurement(v), &reference(v), &params(v));
+        let out = law(&measurement(v), &reference(v), &self.derived(v).0);
         if out.singular && !self.singular {
             log.warning(format_args!(
                 "C F2 + F3 or cos(theta) is near zero at theta = {}, alpha = {}: the law is regularized and the torques clipped until it clears",
@@ -118,7 +125,8 @@ impl HsmcController {
     fn sequenced_law(&mut self, v: &mut Values) {
         let m = measurement(v);
         let memory = self.law2.unwrap_or_else(|| law2::Internal::new(m.alpha));
-        let (out, next) = law2::step(&law2_params(v), &memory, &m, &reference(v), self.h_prev);
+        let h_prev = self.h_prev;
+        let (out, next) = law2::step(&self.derived(v).1, &memory, &m, &reference(v), h_prev);
         self.law2_next = Some(next);
         v[vr::tau1] = out.tau1;
         v[vr::tau2] = out.tau2;
@@ -136,7 +144,11 @@ impl Model for HsmcController {
     const DESCRIPTION: &'static ModelDescription = &md::DESCRIPTION;
 
     fn new() -> Self {
-        HsmcController { singular: false, saturated: false, law2: None, law2_next: None, h_prev: FIRST_STEP }
+        HsmcController { singular: false, saturated: false, law2: None, law2_next: None, h_prev: FIRST_STEP, derived: None }
+    }
+
+    fn parameters_changed(&mut self, v: &Values) {
+        self.derived = Some((params(v), law2_params(v)));
     }
 
     fn calculate(&mut self, v: &mut Values, _phase: Phase, log: &Logger) -> ModelResult {
