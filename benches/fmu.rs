@@ -6,20 +6,23 @@
 //!   eq. (28) in Euler form ([`spherical_hsmc::plant::eq28`]), and the FMU's own arithmetic
 //!   (`State::substeps` + `State::advance`, no FMI layer) as a second reference.
 //! - controller, per law of the XML's `law` min..max: fmi2SetReal(7 inputs) + fmi2GetReal(tau1,
-//!   tau2) + fmi2DoStep; floor: one evaluation of eqs. (50)/(57) ([`spherical_hsmc::hsmc::law`]).
+//!   tau2) + fmi2DoStep; floor: one evaluation of eqs. (50)/(57) ([`spherical_hsmc::hsmc::law`]);
+//!   law 2 is read beside one evaluation of its own law (`law2::step`, memory carried).
 //! - the closed loop of both FMUs, 10 s at 1 ms, instantiate to free.
 //!
 //! The libraries are target/release/lib{spherical_robot,hsmc_controller}.so, exactly what
 //! `cargo xtask dist` packs as binaries/linux64/<Model>.so (`cargo xtask bench` runs dist first);
 //! `$FMU_LIB_DIR` overrides the directory. Under `cargo test --all-targets` (criterion's test
 //! mode: each benchmark once) the debug libraries of the same build are used and the summary,
-//! the accuracy check and the timing are skipped.
+//! the accuracy check and the timing are skipped. `FMU_BENCH_PROFILE=<name>` runs only that
+//! benchmark for 5 s and prints its ns per iteration (for `perf record`).
 
 use criterion::Criterion;
 use std::hint::black_box;
 use libloading::Library;
 use spherical_hsmc::fmi2::Values;
 use spherical_hsmc::hsmc::{law, Measurement, Params};
+use spherical_hsmc::law2;
 use spherical_hsmc::models::{hsmc_controller, spherical_robot};
 use spherical_hsmc::plant::{eq28, Gains, Inputs, SleeveModel, State};
 use std::ffi::{c_char, c_int, c_void, CString};
@@ -385,6 +388,27 @@ fn law_routine<'a>(meas: &'a [[f64; 7]], l: c_int) -> Routine<'a> {
     })
 }
 
+/// One evaluation of law 2 (`law2::step`, src/law2.rs) with its memory carried from sample to
+/// sample, as the FMU does: law 2's own arithmetic, beside which its FMU figure is read.
+fn law2_routine<'a>(meas: &'a [[f64; 7]]) -> Routine<'a> {
+    let k = hsmc_controller::law2_params(&Values::from_start(&hsmc_controller::md::DESCRIPTION));
+    let r = reference();
+    let mut memory = law2::Internal::new(meas[0][6]);
+    let mut i = 0;
+    Box::new(move |iters| {
+        let t0 = Instant::now();
+        for _ in 0..iters {
+            let [phi, theta, psi, p, q, r_, alpha] = meas[i];
+            let m = Measurement { phi, theta, psi, p, q, r: r_, alpha };
+            let (out, next) = law2::step(&k, &memory, black_box(&m), &r, 1e-3);
+            black_box(out);
+            memory = next;
+            i = if i + 1 == meas.len() { 0 } else { i + 1 };
+        }
+        t0.elapsed()
+    })
+}
+
 // ---- the report ----------------------------------------------------------------------------------
 
 /// ns per iteration: the median of 9 batches of about 0.1 s each.
@@ -482,9 +506,12 @@ fn main() {
         ("ref/state_advance_10ms".into(), advance_routine(&tau10, 1e-2), "rk4_eq28_10ms"),
     ];
     for l in laws() {
-        rows.push((format!("controller_law{l}"), controller_routine(&ctrl, &rec.meas, l), "law_eq50_57"));
+        // Law 2 (issue 5) is not eqs. (50)/(57): its figure is read beside its own arithmetic.
+        let floor = if l == 2 { "law2_step" } else { "law_eq50_57" };
+        rows.push((format!("controller_law{l}"), controller_routine(&ctrl, &rec.meas, l), floor));
     }
     rows.push(("floor/law_eq50_57".into(), law_routine(&rec.meas, 0), ""));
+    rows.push(("ref/law2_step".into(), law2_routine(&rec.meas), ""));
     let mut loop_routine: Routine = Box::new(|iters| {
         let t0 = Instant::now();
         for _ in 0..iters {
@@ -493,6 +520,18 @@ fn main() {
         t0.elapsed()
     });
 
+    // FMU_BENCH_PROFILE=<name>: run only that routine for a few seconds (for `perf record`).
+    if let Ok(only) = std::env::var("FMU_BENCH_PROFILE") {
+        let (_, f, _) = rows.iter_mut().find(|r| r.0 == only).unwrap_or_else(|| panic!("no benchmark named {only}"));
+        let t0 = Instant::now();
+        let mut iters = 0u64;
+        while t0.elapsed() < Duration::from_secs(5) {
+            f(100_000);
+            iters += 100_000;
+        }
+        println!("{only}: {:.1} ns per iteration ({iters} iterations)", t0.elapsed().as_nanos() as f64 / iters as f64);
+        return;
+    }
     for (name, f, _) in rows.iter_mut() {
         c.bench_function(name, |b| b.iter_custom(|n| f(n)));
     }

@@ -127,6 +127,7 @@ fn terms_sc((sf, cf): (f64, f64), st: f64, cos_theta: f64, rates: &[f64; 3], (sa
 
 /// Eqs. (35), (43), (50), (52), (57): the torques for measurement `m` and reference
 /// `r` = [phi_d, theta_d, psi_d] (constant references: their derivatives are zero).
+#[inline]
 pub fn law(m: &Measurement, r: &[f64; 3], k: &Params) -> Output {
     // Taken first, off the dependency chain that ends in tau1 (a division there would wait).
     let inv_k1 = 1.0 / k.k1;

@@ -77,6 +77,7 @@ pub fn law2_params(v: &Values) -> law2::Params {
     }
 }
 
+#[inline]
 pub fn measurement(v: &Values) -> Measurement {
     Measurement {
         phi: v[vr::phi],
