@@ -373,15 +373,19 @@ fn rk4_routine<'a>(tau: &'a [[f64; 2]], h: f64) -> Routine<'a> {
     })
 }
 
+/// A recorded row (phi, theta, psi, p, q, r, alpha) as the laws' input.
+fn measurement(row: &[f64; 7]) -> Measurement {
+    let [phi, theta, psi, p, q, r, alpha] = *row;
+    Measurement { phi, theta, psi, p, q, r, alpha }
+}
+
 fn law_routine<'a>(meas: &'a [[f64; 7]], l: c_int) -> Routine<'a> {
     let (k, r) = (law_params(l), reference());
     let mut i = 0;
     Box::new(move |iters| {
         let t0 = Instant::now();
         for _ in 0..iters {
-            let [phi, theta, psi, p, q, r_, alpha] = meas[i];
-            let m = Measurement { phi, theta, psi, p, q, r: r_, alpha };
-            black_box(law(black_box(&m), &r, &k));
+            black_box(law(black_box(&measurement(&meas[i])), &r, &k));
             i = if i + 1 == meas.len() { 0 } else { i + 1 };
         }
         t0.elapsed()
@@ -398,9 +402,7 @@ fn law2_routine<'a>(meas: &'a [[f64; 7]]) -> Routine<'a> {
     Box::new(move |iters| {
         let t0 = Instant::now();
         for _ in 0..iters {
-            let [phi, theta, psi, p, q, r_, alpha] = meas[i];
-            let m = Measurement { phi, theta, psi, p, q, r: r_, alpha };
-            let (out, next) = law2::step(&k, &memory, black_box(&m), &r, 1e-3);
+            let (out, next) = law2::step(&k, &memory, black_box(&measurement(&meas[i])), &r, 1e-3);
             black_box(out);
             memory = next;
             i = if i + 1 == meas.len() { 0 } else { i + 1 };

@@ -34,7 +34,7 @@ def wrap(x):
     return np.arctan2(np.sin(x), np.cos(x))
 
 
-def sample_cases(n, seed):
+def sample_cases(n, seed, band=(0.1, 2.0)):
     rng = np.random.default_rng(seed)
     cases = []
     for i in range(n):
@@ -43,7 +43,7 @@ def sample_cases(n, seed):
             phi0=rng.uniform(-math.pi, math.pi), theta0=rng.uniform(-0.9, 0.9), psi0=rng.uniform(-math.pi, math.pi),
             phi_ref=rng.uniform(-math.pi, math.pi), theta_ref=rng.uniform(-0.9, 0.9), psi_ref=rng.uniform(-math.pi, math.pi),
             k1_err=rng.uniform(-0.1, 0.1), k2_err=rng.uniform(-0.1, 0.1), k4_unit=rng.uniform(-1.0, 1.0),
-            **{f"d{j + 1}_freq": rng.uniform(0.1, 2.0) for j in range(3)},
+            **{f"d{j + 1}_freq": rng.uniform(*band) for j in range(3)},
             **{f"d{j + 1}_phase": rng.uniform(0, 2 * math.pi) for j in range(3)},
         ))
     return cases
@@ -152,6 +152,8 @@ def main(argv=None):
                     help="law 2's k4 off by up to this fraction (uniform), like k1, k2 (default 0: exact)")
     ap.add_argument("--disturbance-scale", type=float, default=1.0,
                     help="amplitudes as a fraction of the paper's bounds (1 = D1, D2, D3 of Section 6; 0 = none)")
+    ap.add_argument("--freq-min", type=float, default=0.1, help="lowest disturbance frequency [Hz] (default 0.1)")
+    ap.add_argument("--freq-max", type=float, default=2.0, help="highest disturbance frequency [Hz] (default 2)")
     ap.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster workers")
     a = ap.parse_args(argv)
@@ -170,7 +172,9 @@ def main(argv=None):
         plant_bytes = (a.fmu_dir / "SphericalRobot.fmu").read_bytes()
         ctrl_bytes = (a.fmu_dir / "HsmcController.fmu").read_bytes()
         pb, cb = client.scatter([plant_bytes, ctrl_bytes], broadcast=True)
-        cases = sample_cases(a.runs, a.seed)
+        if not 0 < a.freq_min <= a.freq_max:
+            raise SystemExit("montecarlo: need 0 < --freq-min <= --freq-max")
+        cases = sample_cases(a.runs, a.seed, (a.freq_min, a.freq_max))
         t0 = time.time()
         futures = [client.submit(run_case, c, pb, cb, a.law, a.tau1_max, a.tau2_max, a.stop_time, a.step,
                                  a.disturbance_scale, a.k4_error, pure=False) for c in cases]
@@ -186,6 +190,21 @@ def main(argv=None):
             cluster.close()
     results.sort(key=lambda r: r["case"])
     write_outputs(a, results, wall)
+
+
+def by_frequency(results, ok):
+    """Success against the slowest of the three disturbance frequencies: a disturbance across the
+    direction tau2 can push is rejected only when it is fast enough (docs/law2.md, section 7)."""
+    fmin = np.array([min(r["d1_freq"], r["d2_freq"], r["d3_freq"]) for r in results])
+    edges = [0.0, 0.3, 0.6, 1.0, 1.5, np.inf]
+    rows = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (fmin >= lo) & (fmin < hi)
+        if m.any():
+            label = f">= {lo:g} Hz" if not np.isfinite(hi) else f"{lo:g} - {hi:g} Hz"
+            rows.append(f"| {label} | {m.sum()} | {100 * ok[m].mean():.1f} % |")
+    return ("\nBy the slowest disturbance frequency min(f1, f2, f3):\n\n| slowest frequency | runs | settled by "
+            f"{DEADLINE:g} s |\n|---|---:|---:|\n" + "\n".join(rows) + "\n")
 
 
 def write_outputs(a, results, wall):
@@ -255,7 +274,8 @@ bounds; wall time {wall:.0f} s.
 Sampled: start and target phi, psi uniform in [-pi, pi], theta uniform in [-0.9, 0.9] rad; the
 controller's k1, k2 each off by a uniform +-10 % from the plant's (eq. 26 with the estimated
 inertias), law 2's k4 by up to +-{100 * a.k4_error:g} %; disturbances d_i(t) = s D_i sin(2 pi f_i t + phase_i) with the paper's bounds D = (0.2, 0.1,
-0.3) rad/s2 (Section 6) scaled by s = {a.disturbance_scale:g}, f_i uniform in [0.1, 2] Hz, random phases.
+0.3) rad/s2 (Section 6) scaled by s = {a.disturbance_scale:g}, f_i uniform in [{a.freq_min:g}, {a.freq_max:g}] Hz, random phases.
+{by_frequency(results, ok) if a.disturbance_scale > 0 else ""}
 
 ![settling time](montecarlo_settling.png)
 

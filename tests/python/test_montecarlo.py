@@ -22,6 +22,27 @@ def test_sampler_is_seeded_and_within_bounds():
         assert -math.pi <= c["phi0"] <= math.pi
 
 
+def test_frequency_band_is_respected_and_the_default_band_unchanged():
+    default = montecarlo.sample_cases(100, 5)
+    assert default == montecarlo.sample_cases(100, 5, (0.1, 2.0))
+    fast = montecarlo.sample_cases(100, 5, (1.0, 2.0))
+    freqs = [c[f"d{j}_freq"] for c in fast for j in (1, 2, 3)]
+    assert min(freqs) >= 1.0 and max(freqs) <= 2.0
+    # Only the frequencies move with the band: the attitudes are the same cases.
+    assert [c["phi0"] for c in fast] == [c["phi0"] for c in default]
+
+
+def test_success_is_broken_down_by_the_slowest_disturbance_frequency():
+    import numpy as np
+    results = [dict(d1_freq=f1, d2_freq=1.9, d3_freq=1.8) for f1 in (0.2, 0.25, 0.7, 1.2)]
+    ok = np.array([True, False, True, True])
+    table = montecarlo.by_frequency(results, ok)
+    assert "| 0 - 0.3 Hz | 2 | 50.0 % |" in table
+    assert "| 0.6 - 1 Hz | 1 | 100.0 % |" in table
+    assert "| 1 - 1.5 Hz | 1 | 100.0 % |" in table
+    assert "0.3 - 0.6" not in table  # empty bins are left out
+
+
 def test_settling_time():
     import numpy as np
     t = np.linspace(0, 1, 11)

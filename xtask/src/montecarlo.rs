@@ -29,6 +29,12 @@ pub struct Options {
     /// Law 2's k4 off by up to this fraction (uniform), like k1 and k2 (0: exact).
     #[arg(long, default_value_t = 0.0)]
     k4_error: f64,
+    /// Lowest disturbance frequency [Hz] (each d_i's frequency is uniform in the band).
+    #[arg(long, default_value_t = 0.1)]
+    freq_min: f64,
+    /// Highest disturbance frequency [Hz].
+    #[arg(long, default_value_t = 2.0)]
+    freq_max: f64,
     /// Length of each run [s].
     #[arg(long, default_value_t = 10.0)]
     stop_time: f64,
@@ -54,7 +60,8 @@ pub fn run_study(o: &Options) -> Result<(), String> {
         .args(["--runs", &o.runs.to_string(), "--seed", &o.seed.to_string(), "--law", &o.law.to_string()])
         .args(["--tau1-max", &o.tau1_max.to_string(), "--tau2-max", &o.tau2_max.to_string()])
         .args(["--step", &o.step.to_string(), "--stop-time", &o.stop_time.to_string()])
-        .args(["--disturbance-scale", &o.disturbance_scale.to_string(), "--k4-error", &o.k4_error.to_string()]);
+        .args(["--disturbance-scale", &o.disturbance_scale.to_string(), "--k4-error", &o.k4_error.to_string()])
+        .args(["--freq-min", &o.freq_min.to_string(), "--freq-max", &o.freq_max.to_string()]);
     if let Some(s) = &o.scheduler {
         cmd.args(["--scheduler", s]);
     }
