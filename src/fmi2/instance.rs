@@ -293,8 +293,10 @@ impl<M: Model> Instance<M> {
                 }
             }
         }
+        // Not reached unless the two passes disagree; then take the conservative way.
         if !vrs.is_empty() {
             self.dirty = true;
+            self.params_dirty = true;
         }
         fmi2OK
     }
