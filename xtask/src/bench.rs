@@ -2,19 +2,11 @@
 //! (benches/fmu.rs, criterion), then the fmpy closed loop (benches/fmpy_loop.py) in the venv,
 //! which reads the Rust figures from target/criterion for the FMU share of its wall time.
 
-use crate::{cargo, fmu, python, root, run, target_dir};
-use std::process::Command;
+use crate::{cargo, fmu, python, run, target_dir};
 
 pub fn bench(bench_args: &[String]) -> Result<(), String> {
     let fmus = fmu::dist()?;
     run(cargo().args(["bench", "--bench", "fmu", "--"]).args(bench_args))?;
     let py = python::venv()?;
-    let mut cmd = Command::new(&py);
-    cmd.current_dir(root())
-        .arg("benches/fmpy_loop.py")
-        .arg("--fmu-dir")
-        .arg(&fmus)
-        .arg("--criterion")
-        .arg(target_dir().join("criterion"));
-    run(&mut cmd)
+    run(python::script(&py, "benches/fmpy_loop.py", &fmus).arg("--criterion").arg(target_dir().join("criterion")))
 }

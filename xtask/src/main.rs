@@ -112,7 +112,7 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
 /// The FMI cross-check artifacts beside each FMU (<Model>_in.csv, _ref.csv, _ref.opt), simulated
 /// from the packed FMUs by study/crosscheck.py.
 fn crosscheck(py: &Path, fmus: &Path) -> Result<(), String> {
-    run(Command::new(py).current_dir(root()).arg("study/crosscheck.py").arg("--fmu-dir").arg(fmus))
+    run(&mut python::script(py, "study/crosscheck.py", fmus))
 }
 
 fn study() -> Result<(), String> {
@@ -121,9 +121,7 @@ fn study() -> Result<(), String> {
     crosscheck(&py, &fmus)?;
     let out = target_dir().join("study");
     for script in ["study/study.py", "study/law2_requirements.py"] {
-        let mut cmd = Command::new(&py);
-        cmd.current_dir(root()).arg(script).arg("--fmu-dir").arg(&fmus).arg("--out").arg(&out);
-        run(&mut cmd)?;
+        run(python::script(&py, script, &fmus).arg("--out").arg(&out))?;
     }
     eprintln!("xtask: study written to {} (and law2.md beside it)", out.join("report.md").display());
     Ok(())

@@ -1,7 +1,6 @@
 //! `cargo xtask montecarlo`: the Monte Carlo robustness study (study/montecarlo.py) on Dask.
 
-use crate::{fmu, python, root, target_dir};
-use std::process::Command;
+use crate::{fmu, python, target_dir};
 
 #[derive(clap::Args)]
 pub struct Options {
@@ -50,12 +49,8 @@ pub fn run_study(o: &Options) -> Result<(), String> {
     let fmus = fmu::dist()?;
     let py = python::venv()?;
     let out = target_dir().join("study");
-    let mut cmd = Command::new(&py);
-    cmd.current_dir(root())
-        .arg("study/montecarlo.py")
-        .arg("--fmu-dir")
-        .arg(&fmus)
-        .arg("--out")
+    let mut cmd = python::script(&py, "study/montecarlo.py", &fmus);
+    cmd.arg("--out")
         .arg(&out)
         .args(["--runs", &o.runs.to_string(), "--seed", &o.seed.to_string(), "--law", &o.law.to_string()])
         .args(["--tau1-max", &o.tau1_max.to_string(), "--tau2-max", &o.tau2_max.to_string()])

@@ -2,8 +2,16 @@
 //! pinned packages of python/requirements.txt, recreated when that file changes.
 
 use crate::{root, run, target_dir};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
+
+/// `<py> <script> --fmu-dir <fmus>`, run from the repository root: how every study, cross-check
+/// and benchmark script is started (callers add their own arguments).
+pub fn script(py: &Path, script: &str, fmus: &Path) -> Command {
+    let mut cmd = Command::new(py);
+    cmd.current_dir(root()).arg(script).arg("--fmu-dir").arg(fmus);
+    cmd
+}
 
 pub fn venv() -> Result<PathBuf, String> {
     let venv = target_dir().join("venv");
