@@ -9,6 +9,9 @@
 //! - ORIENT: tau1 steers alpha onto the tilt axis (branch mod pi planned); tau2 only damps.
 //! - MOVE:   tau2 removes the tilt as an eigen-axis rotation; tau1 holds alpha (small trim).
 //! - ROLL:   tau1 removes chi; tau2 only damps; back to ORIENT if the tilt drifts out.
+//! - HOLD:   the final hold against disturbances: tau2 holds the tilt along u, tau1 the roll, and
+//!   an in-phase roll/tau2 dither pushes across u on demand; back to ORIENT only if the error
+//!   leaves a band wider than the touch-up thresholds.
 //!
 //! A sampled-data law: [`step`] is evaluated once per communication point with the time since the
 //! previous one; its whole memory is [`Internal`] (part of the FMU state).
@@ -20,6 +23,7 @@ use std::f64::consts::{PI, TAU};
 pub const MODE_ORIENT: i32 = 0;
 pub const MODE_MOVE: i32 = 1;
 pub const MODE_ROLL: i32 = 2;
+pub const MODE_HOLD: i32 = 3;
 
 /// The law's parameters (rad, s, N.m). Defaults: docs/law2.md, section 5.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,9 +48,12 @@ pub struct Params {
     pub k_s: f64,
     /// Tilt-rate damping during ROLL [1/s].
     pub k_hold: f64,
-    /// MOVE -> ROLL below this tilt [rad] and tilt rate [rad/s].
+    /// MOVE -> ROLL below the tilt eps_in [rad] and the tilt rate v_roll [rad/s] (also ORIENT ->
+    /// ROLL); v_in [rad/s] bounds the roll rate at which the roll counts as done and the along-u
+    /// rate at which MOVE re-plans.
     pub eps_in: f64,
     pub v_in: f64,
+    pub v_roll: f64,
     /// After the roll, re-touch a tilt above this [rad]; ROLL -> ORIENT above eps_out [rad].
     pub eps_fine: f64,
     pub eps_out: f64,
@@ -66,6 +73,27 @@ pub struct Params {
     /// Largest trim of u away from the move axis [rad], and its regularization [rad/s2].
     pub trim_max: f64,
     pub a_floor: f64,
+    /// ROLL -> HOLD below this tilt [rad] once the roll is done; HOLD -> ORIENT above hold_out
+    /// [rad] or a roll error above hold_chi_out [rad].
+    pub hold_in: f64,
+    pub hold_out: f64,
+    pub hold_chi_out: f64,
+    /// HOLD's roll tracking gains [1/s2, 1/s] (L16).
+    pub hold_kp_roll: f64,
+    pub hold_kd_roll: f64,
+    /// HOLD's across-u demand gains [1/s2, 1/s] (L17): slow against the dither.
+    pub hold_kp_across: f64,
+    pub hold_kd_across: f64,
+    /// Bandwidth of the filter on u's target-frame direction [rad/s] (L17).
+    pub hold_w_u: f64,
+    /// Dither (L18): roll amplitude [rad], angular frequency [rad/s], largest tau2 part [rad/s2],
+    /// the share of that part over which the roll amplitude ramps up to full, and the across-u
+    /// demand below which there is no dither [rad/s2].
+    pub dither_roll: f64,
+    pub dither_w: f64,
+    pub dither_acc: f64,
+    pub dither_gate: f64,
+    pub dither_dead: f64,
 }
 
 impl Default for Params {
@@ -86,8 +114,9 @@ impl Default for Params {
             k_hold: 30.0,
             eps_in: 0.004,
             v_in: 0.008,
+            v_roll: 0.012,
             eps_fine: 0.014,
-            eps_out: 0.015,
+            eps_out: 0.025,
             t_pred: 0.7,
             chi_done: 0.003,
             al_in: 0.003,
@@ -97,11 +126,24 @@ impl Default for Params {
             obs_w: 60.0,
             trim_max: 0.1,
             a_floor: 2.0,
+            hold_in: 0.019,
+            hold_out: 0.025,
+            hold_chi_out: 0.015,
+            hold_kp_roll: 900.0,
+            hold_kd_roll: 60.0,
+            hold_kp_across: 4.0,
+            hold_kd_across: 4.0,
+            hold_w_u: 3.0,
+            dither_roll: 0.006,
+            dither_w: 45.0,
+            dither_acc: 6.0,
+            dither_gate: 0.3,
+            dither_dead: 0.004,
         }
     }
 }
 
-/// The law's whole memory: 2 integers, 5 floats.
+/// The law's whole memory: 2 integers, 7 floats.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Internal {
     pub mode: i32,
@@ -115,11 +157,14 @@ pub struct Internal {
     pub dalpha_d: f64,
     /// tau1 applied over the last step.
     pub tau1_prev: f64,
+    /// HOLD: the dither's phase [rad] and the filtered target-frame direction of u [rad] (L17).
+    pub phase: f64,
+    pub u_mean: f64,
 }
 
 impl Internal {
     pub fn new(alpha0: f64) -> Self {
-        Internal { mode: MODE_ORIENT, fresh: 1, alpha_hat: alpha0, dalpha_hat: 0.0, alpha_d: alpha0, dalpha_d: 0.0, tau1_prev: 0.0 }
+        Internal { mode: MODE_ORIENT, fresh: 1, alpha_hat: alpha0, dalpha_hat: 0.0, alpha_d: alpha0, dalpha_d: 0.0, tau1_prev: 0.0, phase: 0.0, u_mean: 0.0 }
     }
 }
 
@@ -255,7 +300,7 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
     let e_a_prev = ah - n.alpha_d;
     match n.mode {
         MODE_ORIENT => {
-            if gam < pr.eps_fine && wn < pr.v_in {
+            if gam < pr.eps_fine && wn < pr.v_roll {
                 n.mode = MODE_ROLL;
             } else if n.fresh == 0 && e_a_prev.abs() < pr.al_in && (dah + p - n.dalpha_d).abs() < pr.dal_in {
                 n.mode = MODE_MOVE;
@@ -265,18 +310,29 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             let (sa0, ca0) = al.sin_cos();
             let e_par = ey * ca0 + ez * sa0;
             let w_par = q * ca0 + r * sa0;
-            if gam < pr.eps_in && wn < pr.v_in {
+            if gam < pr.eps_in && wn < pr.v_roll {
                 n.mode = MODE_ROLL;
             } else if e_par.abs() < pr.eps_in && w_par.abs() < pr.v_in {
                 n.mode = MODE_ORIENT; // residual tilt is across u: re-orient
                 n.fresh = 1;
             }
         }
-        _ => {
+        MODE_ROLL => {
             // predicted tilt t_pred ahead (eps' = -w): re-touch early if it will leave eps_fine
             let (gpy, gpz) = (ey - pr.t_pred * q, ez - pr.t_pred * r);
             let gpred = (gpy * gpy + gpz * gpz).sqrt();
-            if gam > pr.eps_out || (gam.max(gpred) > pr.eps_fine && chi.abs() < pr.chi_done && p.abs() < pr.v_in) {
+            let rolled = chi.abs() < pr.chi_done && p.abs() < pr.v_in;
+            if rolled && gam < pr.hold_in {
+                n.mode = MODE_HOLD;
+                n.u_mean = al - chi;
+                n.phase = 0.0;
+            } else if gam > pr.eps_out || (gam.max(gpred) > pr.eps_fine && rolled) {
+                n.mode = MODE_ORIENT;
+                n.fresh = 1;
+            }
+        }
+        _ => {
+            if gam > pr.hold_out || chi.abs() > pr.hold_chi_out {
                 n.mode = MODE_ORIENT;
                 n.fresh = 1;
             }
@@ -328,8 +384,10 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
         au = -pr.k_s * (q * ca + r * sa); // no tilt push while orienting: damp only
     } else if n.mode == MODE_ROLL {
         au = -pr.k_hold * (q * ca + r * sa);
+    } else if n.mode == MODE_HOLD {
+        // (L16) along u: w' = k_p eps - k_hold w, critically damped (k_p = k_hold^2 / 4)
+        au = 0.25 * pr.k_hold * pr.k_hold * (ey * ca + ez * sa) - pr.k_hold * (q * ca + r * sa);
     }
-    let tau2 = (au / pr.k2).clamp(-pr.tau2_max, pr.tau2_max);
 
     // (L14), (L14b), (L15) tau1
     let (tau1, s1) = match n.mode {
@@ -347,12 +405,40 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             let (u, s) = scalar_smc(e_a, dah, pr.c_m, a_al, pr.rho, pr.k_s);
             (u / (pr.k1 - 2.0 * pr.k4), s) // alpha'' = (k1 - 2 k4) tau1
         }
-        _ => {
+        MODE_ROLL => {
             // chi' = -p, chi'' = -k1 tau1
             let (u, s) = scalar_smc(chi, -p, pr.c_r, a_rl, pr.rho, pr.k_s);
             (-u / pr.k1, s)
         }
+        _ => {
+            // (L17) across u: u's direction in the target frame is alpha - chi (F2: it turns at
+            // -0.70 p); its filtered mean u_mean defines the across direction v, expressed in the
+            // body as the angle u_mean + chi. The demand across v is slow against the dither.
+            let th_u = al - chi;
+            let rf = (-pr.hold_w_u * h).exp();
+            n.u_mean = th_u + rf * wrap_pi(n.u_mean - th_u);
+            let (s0, c0) = (n.u_mean + chi).sin_cos();
+            let a_perp = pr.hold_kp_across * (-ey * s0 + ez * c0) - pr.hold_kd_across * (-q * s0 + r * c0);
+            // (L18) in-phase dither: the roll follows chi_d = b sin(phase), which turns u by
+            // (1 + kappa)-fold, |1 + kappa| b = 0.70 b (F2); tau2 adds A sin(phase) along u, whose mean
+            // push across u is A 0.70 b / 2. A = 2 a_perp / (0.70 b_max), capped at dither_acc; the
+            // roll amplitude b grows with |A| up to dither_roll (no dither when nothing is to be pushed).
+            let turn = (2.0 - 2.0 * pr.k4 / pr.k1).abs() * pr.dither_roll;
+            let a_dith = (2.0 * a_perp / turn).clamp(-pr.dither_acc, pr.dither_acc);
+            let dead = 2.0 * pr.dither_dead / turn;
+            let share = ((a_dith.abs() - dead) / (pr.dither_gate * pr.dither_acc)).clamp(0.0, 1.0);
+            let b = pr.dither_roll * share;
+            n.phase = (n.phase + pr.dither_w * h) % TAU;
+            let (sp, cp) = n.phase.sin_cos();
+            au += a_dith * share * sp;
+            // (L16) roll tracks chi_d: chi'' = -k1 tau1
+            let w = pr.dither_w;
+            let e_chi = chi - b * sp;
+            let acc = -b * w * w * sp - pr.hold_kp_roll * e_chi - pr.hold_kd_roll * (-p - b * w * cp);
+            (-acc / pr.k1, e_chi)
+        }
     };
+    let tau2 = (au / pr.k2).clamp(-pr.tau2_max, pr.tau2_max);
     let tau1 = tau1.clamp(-pr.tau1_max, pr.tau1_max); // no integrator anywhere: no wind-up
     n.tau1_prev = tau1;
     (Output { tau1, tau2, mode: n.mode, sy, sz, s1, gamma: gam, chi }, n)

@@ -30,6 +30,7 @@ import math
 MODE_ORIENT = 0
 MODE_MOVE = 1
 MODE_ROLL = 2
+MODE_HOLD = 3
 PI = math.pi
 TWO_PI = 2.0 * math.pi
 
@@ -54,8 +55,9 @@ class Params:
         self.k_hold = 30.0        # 1/s: tilt-hold reaching rate during ROLL
         self.eps_in = 0.004       # rad: tilt error below which ROLL may start
         self.eps_fine = 0.014     # rad: after the roll is done, re-touch a tilt above this
-        self.v_in = 0.008         # rad/s: tilt rate below which ROLL may start
-        self.eps_out = 0.015      # rad: tilt error above which ROLL falls back to ORIENT
+        self.v_in = 0.008         # rad/s: roll rate below which the roll counts as done
+        self.v_roll = 0.012       # rad/s: tilt rate below which ROLL may start
+        self.eps_out = 0.025      # rad: tilt error above which ROLL falls back to ORIENT
         self.t_pred = 0.7         # s: horizon of the drift prediction that triggers a touch-up
         self.chi_done = 0.003     # rad: roll error regarded as done (with |p| < v_in)
         self.al_in = 0.003        # rad: alpha alignment error to leave ORIENT for MOVE
@@ -67,6 +69,20 @@ class Params:
         self.trim_max = 0.1       # rad: largest trim of u away from the move axis
         self.a_floor = 2.0        # rad/s^2: regularizes the trim when the along-u demand is small
         self.plan = 1             # 1: choose alpha branch (mod pi) minimizing A+C time
+        # final hold (HOLD), docs/law2.md (L16)-(L18)
+        self.hold_in = 0.019      # rad: ROLL -> HOLD below this tilt once the roll is done
+        self.hold_out = 0.025     # rad: HOLD -> ORIENT above this tilt
+        self.hold_chi_out = 0.015  # rad: ... or this roll error
+        self.hold_kp_roll = 900.0  # 1/s^2: roll tracking
+        self.hold_kd_roll = 60.0   # 1/s
+        self.hold_kp_across = 4.0  # 1/s^2: across-u demand, slow against the dither
+        self.hold_kd_across = 4.0  # 1/s
+        self.hold_w_u = 3.0        # rad/s: filter on u's direction in the target frame
+        self.dither_roll = 0.006   # rad: dither roll amplitude
+        self.dither_w = 45.0       # rad/s: dither angular frequency
+        self.dither_acc = 6.0      # rad/s^2: largest dither part of k2 tau2
+        self.dither_gate = 0.3     # share of dither_acc above which the roll amplitude is full
+        self.dither_dead = 0.004   # rad/s^2: no dither below this across-u demand
         for k, v in kw.items():
             if not hasattr(self, k):
                 raise KeyError(k)
@@ -74,7 +90,7 @@ class Params:
 
 
 class Internal:
-    """Fixed internal state: 5 floats, 2 ints."""
+    """Fixed internal state: 7 floats, 2 ints."""
 
     def __init__(self, alpha0=0.0):
         self.mode = MODE_ORIENT    # int
@@ -84,12 +100,15 @@ class Internal:
         self.alpha_d = alpha0      # float: unwrapped alpha target (branch kept continuous)
         self.dalpha_d = 0.0        # float: filtered non-roll rate nu of alpha_d
         self.tau1_prev = 0.0       # float: tau1 applied over the last step
+        self.phase = 0.0           # float: HOLD's dither phase
+        self.u_mean = 0.0          # float: HOLD's filtered target-frame direction of u
 
     def copy(self):
         n = Internal()
         n.mode = self.mode; n.fresh = self.fresh
         n.alpha_hat = self.alpha_hat; n.dalpha_hat = self.dalpha_hat
         n.alpha_d = self.alpha_d; n.dalpha_d = self.dalpha_d; n.tau1_prev = self.tau1_prev
+        n.phase = self.phase; n.u_mean = self.u_mean
         return n
 
 
@@ -232,7 +251,7 @@ def step(P, st, inp, h):
     # ---- (L11) mode logic with hysteresis ----------------------------------
     e_a_prev = ah - n.alpha_d
     if n.mode == MODE_ORIENT:
-        if gam < P.eps_fine and wn < P.v_in:
+        if gam < P.eps_fine and wn < P.v_roll:
             n.mode = MODE_ROLL
         elif n.fresh == 0 and abs(e_a_prev) < P.al_in and abs(dah + p - n.dalpha_d) < P.dal_in:
             n.mode = MODE_MOVE
@@ -241,18 +260,26 @@ def step(P, st, inp, h):
         ca0 = math.cos(al); sa0 = math.sin(al)
         e_par = ey * ca0 + ez * sa0
         w_par = q * ca0 + r * sa0
-        if gam < P.eps_in and wn < P.v_in:
+        if gam < P.eps_in and wn < P.v_roll:
             n.mode = MODE_ROLL
         elif abs(e_par) < P.eps_in and abs(w_par) < P.v_in:
             n.mode = MODE_ORIENT          # residual tilt is across u: re-orient
             n.fresh = 1
-    else:
+    elif n.mode == MODE_ROLL:
         # predicted tilt T_pred ahead (eps' = -w): re-touch early if it will leave eps_fine
         gpy = ey - P.t_pred * q
         gpz = ez - P.t_pred * r
         gpred = math.sqrt(gpy * gpy + gpz * gpz)
-        if gam > P.eps_out or (max(gam, gpred) > P.eps_fine and abs(chi) < P.chi_done
-                               and abs(p) < P.v_in):
+        rolled = abs(chi) < P.chi_done and abs(p) < P.v_in
+        if rolled and gam < P.hold_in:
+            n.mode = MODE_HOLD
+            n.u_mean = al - chi
+            n.phase = 0.0
+        elif gam > P.eps_out or (max(gam, gpred) > P.eps_fine and rolled):
+            n.mode = MODE_ORIENT
+            n.fresh = 1
+    else:
+        if gam > P.hold_out or abs(chi) > P.hold_chi_out:
             n.mode = MODE_ORIENT
             n.fresh = 1
 
@@ -297,7 +324,9 @@ def step(P, st, inp, h):
         # damping only: a position hold through the sweeping u leaves a rate across u
         # behind (the across-u part of S is carried along by the sweep)
         Au = -P.k_hold * (q * ca + r * sa)
-    tau2 = clamp(Au / P.k2, -P.tau2_max, P.tau2_max)
+    elif n.mode == MODE_HOLD:
+        # (L16) along u: w' = k_p eps - k_hold w, critically damped (k_p = k_hold^2 / 4)
+        Au = 0.25 * P.k_hold * P.k_hold * (ey * ca + ez * sa) - P.k_hold * (q * ca + r * sa)
 
     # ---- (L14)/(L15) tau1 --------------------------------------------------------
     if n.mode == MODE_ORIENT:
@@ -315,11 +344,36 @@ def step(P, st, inp, h):
         de_a = dah                                   # alpha_d fixed in the body frame
         u, s1 = scalar_smc(e_a, de_a, P.c_m, A_al, P.rho, P.k_s)
         tau1 = u / (P.k1 - 2.0 * P.k4)               # alpha'' = (k1 - 2 k4) tau1 (+ w1)
-    else:
+    elif n.mode == MODE_ROLL:
         # chi' = -p, chi'' = -k1 tau1 (- w1)
         e_a = ah - n.alpha_d
         u, s1 = scalar_smc(chi, -p, P.c_r, A_r, P.rho, P.k_s)
         tau1 = -u / P.k1
+    else:
+        # (L17) u's direction in the target frame is alpha - chi; its filtered mean u_mean
+        # fixes the across direction v (body angle u_mean + chi); slow demand across v
+        e_a = ah - n.alpha_d
+        th_u = al - chi
+        rf = math.exp(-P.hold_w_u * h)
+        n.u_mean = th_u + rf * wrap_pi(n.u_mean - th_u)
+        s0 = math.sin(n.u_mean + chi); c0 = math.cos(n.u_mean + chi)
+        a_perp = P.hold_kp_across * (-ey * s0 + ez * c0) - P.hold_kd_across * (-q * s0 + r * c0)
+        # (L18) in-phase dither: roll chi_d = b sin(phase) turns u by 0.70 b sin(phase) (F2);
+        # tau2 adds A sin(phase): mean push across u A 0.70 b / 2
+        turn = abs(2.0 - 2.0 * P.k4 / P.k1) * P.dither_roll
+        a_dith = clamp(2.0 * a_perp / turn, -P.dither_acc, P.dither_acc)
+        dead = 2.0 * P.dither_dead / turn
+        share = clamp((abs(a_dith) - dead) / (P.dither_gate * P.dither_acc), 0.0, 1.0)
+        b = P.dither_roll * share
+        n.phase = math.fmod(n.phase + P.dither_w * h, TWO_PI)
+        sp = math.sin(n.phase); cp = math.cos(n.phase)
+        Au += a_dith * share * sp
+        # (L16) roll tracks chi_d: chi'' = -k1 tau1
+        w = P.dither_w
+        s1 = chi - b * sp
+        acc = -b * w * w * sp - P.hold_kp_roll * s1 - P.hold_kd_roll * (-p - b * w * cp)
+        tau1 = -acc / P.k1
+    tau2 = clamp(Au / P.k2, -P.tau2_max, P.tau2_max)
     tau1 = clamp(tau1, -P.tau1_max, P.tau1_max)     # no integrator anywhere -> no wind-up
     n.tau1_prev = tau1
     gate = 1.0

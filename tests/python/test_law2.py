@@ -15,7 +15,14 @@ import law2_reference as ref
 sys.path.insert(0, str(ROOT / "study"))
 
 
-def reference_loop(stop, h, tau1_max, tau2_max):
+def disturbance(scale):
+    """The study's sinusoids (D = 0.2, 0.1, 0.3 rad/s2 at 0.5, 1, 2 Hz), scaled."""
+    if scale == 0.0:
+        return None
+    return lambda t: tuple(scale * a * math.sin(2 * math.pi * f * t) for a, f in ((0.2, 0.5), (0.1, 1.0), (0.3, 2.0)))
+
+
+def reference_loop(stop, h, tau1_max, tau2_max, dist=None):
     P = ref.Params(k1=ind.K1, k2=ind.K2, k4=ind.K4, tau1_max=tau1_max, tau2_max=tau2_max)
     st = ref.Internal(alpha0=0.0)
     z = np.array([*ind.START, 0, 0, 0, 0, 0], dtype=float)
@@ -30,18 +37,23 @@ def reference_loop(stop, h, tau1_max, tau2_max):
         modes.append(diag["mode"])
         if i == n:
             break
-        z = ind.solve_ivp(lambda _, y: ind.rhs(y, tau1, tau2), (0, h), z, method="DOP853",
+        d = dist(i * h) if dist else (0.0, 0.0, 0.0)  # held over the step, as the master does
+        z = ind.solve_ivp(lambda _, y: ind.rhs(y, tau1, tau2, d), (0, h), z, method="DOP853",
                           rtol=1e-12, atol=1e-13).y[:, -1]
     return out, modes
 
 
-@pytest.mark.parametrize("limits", [(5.0, 10.0), (1e9, 1e9)])
-def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits):
-    stop, h = 1.5, 1e-3
-    want, modes = reference_loop(stop, h, *limits)
-    got = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=h,
+# The last case ends in HOLD with the dither working against a disturbance (L16)-(L18).
+@pytest.mark.parametrize("limits, stop, scale", [((5.0, 10.0), 1.5, 0.0), ((1e9, 1e9), 1.5, 0.0),
+                                                 ((5.0, 10.0), 4.0, 0.3)])
+def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits, stop, scale):
+    h = 1e-3
+    want, modes = reference_loop(stop, h, *limits, dist=disturbance(scale))
+    got = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=h, disturbance=disturbance(scale),
                             controller_start={"law": 2, "tau1_max": limits[0], "tau2_max": limits[1]})
     assert len(set(modes)) >= 2, "the run should pass through more than one phase"
+    if limits[0] > 1e8 or scale > 0.0:
+        assert ref.MODE_HOLD in modes, "the run should reach the final hold"
     for i, n in enumerate(["phi", "theta", "psi"]):
         assert np.max(np.abs(got[n] - want[:, 1 + i])) < 1e-6, n
     for i, n in enumerate(["tau1", "tau2"]):
