@@ -57,6 +57,8 @@ pub struct Params {
     /// After the roll, re-touch a tilt above this [rad]; ROLL -> ORIENT above eps_out [rad].
     pub eps_fine: f64,
     pub eps_out: f64,
+    /// MOVE -> ORIENT when the tilt across u exceeds the tilt along u by this [rad].
+    pub across_out: f64,
     /// Horizon of the drift prediction that triggers a touch-up [s].
     pub t_pred: f64,
     /// Roll error regarded as done [rad].
@@ -117,6 +119,7 @@ impl Default for Params {
             v_roll: 0.012,
             eps_fine: 0.014,
             eps_out: 0.025,
+            across_out: 0.05,
             t_pred: 0.7,
             chi_done: 0.003,
             al_in: 0.003,
@@ -309,11 +312,12 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
         MODE_MOVE => {
             let (sa0, ca0) = al.sin_cos();
             let e_par = ey * ca0 + ez * sa0;
+            let e_perp = -ey * sa0 + ez * ca0;
             let w_par = q * ca0 + r * sa0;
             if gam < pr.eps_in && wn < pr.v_roll {
                 n.mode = MODE_ROLL;
-            } else if e_par.abs() < pr.eps_in && w_par.abs() < pr.v_in {
-                n.mode = MODE_ORIENT; // residual tilt is across u: re-orient
+            } else if (e_par.abs() < pr.eps_in && w_par.abs() < pr.v_in) || e_perp.abs() > e_par.abs() + pr.across_out {
+                n.mode = MODE_ORIENT; // residual tilt is across u, or a disturbance drives it there: re-orient
                 n.fresh = 1;
             }
         }
@@ -422,12 +426,18 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // (L18) in-phase dither: the roll follows chi_d = b sin(phase), which turns u by
             // (1 + kappa)-fold, |1 + kappa| b = 0.70 b (F2); tau2 adds A sin(phase) along u, whose mean
             // push across u is A 0.70 b / 2. A = 2 a_perp / (0.70 b_max), capped at dither_acc; the
-            // roll amplitude b grows with |A| up to dither_roll (no dither when nothing is to be pushed).
-            let turn = (2.0 - 2.0 * pr.k4 / pr.k1).abs() * pr.dither_roll;
-            let a_dith = (2.0 * a_perp / turn).clamp(-pr.dither_acc, pr.dither_acc);
-            let dead = 2.0 * pr.dither_dead / turn;
-            let share = ((a_dith.abs() - dead) / (pr.dither_gate * pr.dither_acc)).clamp(0.0, 1.0);
-            let b = pr.dither_roll * share;
+            // roll amplitude b ramps up with |A| from a dead band (no dither when nothing is to be
+            // pushed) to b_max: dither_roll, or less where 70 % of the roll budget (L8) cannot swing it.
+            let b_max = pr.dither_roll.min(0.7 * a_rl / (pr.dither_w * pr.dither_w));
+            let turn = (2.0 - 2.0 * pr.k4 / pr.k1).abs() * b_max;
+            let ramp = pr.dither_gate * pr.dither_acc;
+            let (a_dith, share) = if turn > 0.0 && ramp > 0.0 {
+                let a = (2.0 * a_perp / turn).clamp(-pr.dither_acc, pr.dither_acc);
+                (a, ((a.abs() - 2.0 * pr.dither_dead / turn) / ramp).clamp(0.0, 1.0))
+            } else {
+                (0.0, 0.0) // no roll budget or no dither: nothing to push with
+            };
+            let b = b_max * share;
             n.phase = (n.phase + pr.dither_w * h) % TAU;
             let (sp, cp) = n.phase.sin_cos();
             au += a_dith * share * sp;

@@ -57,6 +57,7 @@ class Params:
         self.eps_fine = 0.014     # rad: after the roll is done, re-touch a tilt above this
         self.v_in = 0.008         # rad/s: roll rate below which the roll counts as done
         self.v_roll = 0.012       # rad/s: tilt rate below which ROLL may start
+        self.across_out = 0.05    # rad: MOVE -> ORIENT when the tilt across u exceeds that along u by this
         self.eps_out = 0.025      # rad: tilt error above which ROLL falls back to ORIENT
         self.t_pred = 0.7         # s: horizon of the drift prediction that triggers a touch-up
         self.chi_done = 0.003     # rad: roll error regarded as done (with |p| < v_in)
@@ -259,11 +260,12 @@ def step(P, st, inp, h):
         # along-u part of the tilt error and of the tilt rate
         ca0 = math.cos(al); sa0 = math.sin(al)
         e_par = ey * ca0 + ez * sa0
+        e_perp = -ey * sa0 + ez * ca0
         w_par = q * ca0 + r * sa0
         if gam < P.eps_in and wn < P.v_roll:
             n.mode = MODE_ROLL
-        elif abs(e_par) < P.eps_in and abs(w_par) < P.v_in:
-            n.mode = MODE_ORIENT          # residual tilt is across u: re-orient
+        elif (abs(e_par) < P.eps_in and abs(w_par) < P.v_in) or abs(e_perp) > abs(e_par) + P.across_out:
+            n.mode = MODE_ORIENT          # residual tilt is across u (or driven there): re-orient
             n.fresh = 1
     elif n.mode == MODE_ROLL:
         # predicted tilt T_pred ahead (eps' = -w): re-touch early if it will leave eps_fine
@@ -360,11 +362,15 @@ def step(P, st, inp, h):
         a_perp = P.hold_kp_across * (-ey * s0 + ez * c0) - P.hold_kd_across * (-q * s0 + r * c0)
         # (L18) in-phase dither: roll chi_d = b sin(phase) turns u by 0.70 b sin(phase) (F2);
         # tau2 adds A sin(phase): mean push across u A 0.70 b / 2
-        turn = abs(2.0 - 2.0 * P.k4 / P.k1) * P.dither_roll
-        a_dith = clamp(2.0 * a_perp / turn, -P.dither_acc, P.dither_acc)
-        dead = 2.0 * P.dither_dead / turn
-        share = clamp((abs(a_dith) - dead) / (P.dither_gate * P.dither_acc), 0.0, 1.0)
-        b = P.dither_roll * share
+        b_max = min(P.dither_roll, 0.7 * A_r / (P.dither_w * P.dither_w))  # within the roll budget
+        turn = abs(2.0 - 2.0 * P.k4 / P.k1) * b_max
+        ramp = P.dither_gate * P.dither_acc
+        if turn > 0.0 and ramp > 0.0:
+            a_dith = clamp(2.0 * a_perp / turn, -P.dither_acc, P.dither_acc)
+            share = clamp((abs(a_dith) - 2.0 * P.dither_dead / turn) / ramp, 0.0, 1.0)
+        else:
+            a_dith, share = 0.0, 0.0       # no roll budget or no dither: nothing to push with
+        b = b_max * share
         n.phase = math.fmod(n.phase + P.dither_w * h, TWO_PI)
         sp = math.sin(n.phase); cp = math.cos(n.phase)
         Au += a_dith * share * sp

@@ -1,0 +1,70 @@
+//! Law 2's final hold (docs/law2.md (L16)-(L18)) on the plant of eq. (28): a tilt across u, which
+//! no torque can push directly (F1), is brought back by the in-phase roll/tau2 dither alone,
+//! without leaving HOLD for a touch-up roll; with the dither switched off it stays.
+
+use spherical_hsmc::hsmc::Measurement;
+use spherical_hsmc::law2::{self, Internal, Params, MODE_HOLD};
+use spherical_hsmc::plant::{Gains, Inputs, SleeveModel, State};
+
+fn gains() -> Gains {
+    // The estimates of findings.md (not from the paper).
+    Gains::from_inertias(0.27, 0.27, 0.03, 0.105, 0.17, SleeveModel::Published)
+}
+
+struct Run {
+    /// Largest |phi|, |theta|, |psi| over the last second.
+    final_error: f64,
+    /// Largest |phi| (the roll the dither spends) over the run.
+    max_roll: f64,
+    /// Every step stayed in HOLD.
+    held: bool,
+    max_tau: (f64, f64),
+}
+
+/// Target: the origin. Start: rotated by `yaw` about the body z axis, at rest; the sleeve at
+/// alpha = 0, so u = body y and the error lies across u. The law starts in HOLD, as after a roll.
+fn run(pr: &Params, yaw: f64, h: f64, t_end: f64) -> Run {
+    let k = gains();
+    let mut x = State::new([0.0, 0.0, yaw], [0.0; 3], 0.0, 0.0);
+    let mut mem = Internal { mode: MODE_HOLD, fresh: 0, u_mean: 0.0, ..Internal::new(0.0) };
+    let n = (t_end / h).round() as usize;
+    let mut r = Run { final_error: 0.0, max_roll: 0.0, held: true, max_tau: (0.0, 0.0) };
+    for i in 0..n {
+        let m = Measurement { phi: x.euler[0], theta: x.euler[1], psi: x.euler[2], p: x.omega[0], q: x.omega[1], r: x.omega[2], alpha: x.alpha };
+        let (out, next) = law2::step(pr, &mem, &m, &[0.0; 3], h);
+        mem = next;
+        r.held &= out.mode == MODE_HOLD;
+        r.max_tau = (r.max_tau.0.max(out.tau1.abs()), r.max_tau.1.max(out.tau2.abs()));
+        let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0; 3] };
+        x = x.advance(&u, &k, h, x.substeps(&u, &k, h));
+        r.max_roll = r.max_roll.max(x.euler[0].abs());
+        if (i + 1) as f64 * h >= t_end - 1.0 {
+            r.final_error = x.euler.iter().fold(r.final_error, |a, e| a.max(e.abs()));
+        }
+    }
+    r
+}
+
+fn params() -> Params {
+    let k = gains();
+    Params { k1: k.k1, k2: k.k2, k4: k.k4, ..Params::default() }
+}
+
+#[test]
+fn the_dither_brings_a_tilt_across_u_back_without_a_touch_up() {
+    let pr = params();
+    for h in [1e-3, 1e-2] {
+        let r = run(&pr, 0.012, h, 6.0);
+        assert!(r.held, "h = {h}: left HOLD");
+        assert!(r.final_error < 3e-3, "h = {h}: error {} over the last second", r.final_error);
+        assert!(r.max_roll < 0.02, "h = {h}: the dither rolled {} rad", r.max_roll);
+        assert!(r.max_tau.0 <= pr.tau1_max && r.max_tau.1 <= pr.tau2_max);
+    }
+}
+
+#[test]
+fn without_the_dither_the_tilt_across_u_stays() {
+    let pr = Params { dither_acc: 0.0, ..params() };
+    let r = run(&pr, 0.012, 1e-3, 6.0);
+    assert!(r.final_error > 0.011, "error {} although nothing pushes across u", r.final_error);
+}
