@@ -90,12 +90,13 @@ pub struct Params {
     pub hold_w_u: f64,
     /// Dither (L18): roll amplitude [rad], angular frequency [rad/s], largest tau2 part [rad/s2],
     /// the share of that part over which the roll amplitude ramps up to full, and the across-u
-    /// demand below which there is no dither [rad/s2].
+    /// demands [rad/s2] above which the dither starts and below which it stops (hysteresis).
     pub dither_roll: f64,
     pub dither_w: f64,
     pub dither_acc: f64,
     pub dither_gate: f64,
-    pub dither_dead: f64,
+    pub dither_on: f64,
+    pub dither_off: f64,
 }
 
 impl Default for Params {
@@ -141,12 +142,13 @@ impl Default for Params {
             dither_w: 45.0,
             dither_acc: 6.0,
             dither_gate: 0.3,
-            dither_dead: 0.004,
+            dither_on: 0.012,
+            dither_off: 0.002,
         }
     }
 }
 
-/// The law's whole memory: 2 integers, 7 floats.
+/// The law's whole memory: 3 integers, 7 floats.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Internal {
     pub mode: i32,
@@ -163,11 +165,13 @@ pub struct Internal {
     /// HOLD: the dither's phase [rad] and the filtered target-frame direction of u [rad] (L17).
     pub phase: f64,
     pub u_mean: f64,
+    /// HOLD: 1 while the dither works (L18).
+    pub dither: i32,
 }
 
 impl Internal {
     pub fn new(alpha0: f64) -> Self {
-        Internal { mode: MODE_ORIENT, fresh: 1, alpha_hat: alpha0, dalpha_hat: 0.0, alpha_d: alpha0, dalpha_d: 0.0, tau1_prev: 0.0, phase: 0.0, u_mean: 0.0 }
+        Internal { mode: MODE_ORIENT, fresh: 1, alpha_hat: alpha0, dalpha_hat: 0.0, alpha_d: alpha0, dalpha_d: 0.0, tau1_prev: 0.0, phase: 0.0, u_mean: 0.0, dither: 0 }
     }
 }
 
@@ -330,6 +334,7 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
                 n.mode = MODE_HOLD;
                 n.u_mean = al - chi;
                 n.phase = 0.0;
+                n.dither = 0;
             } else if gam > pr.eps_out || (gam.max(gpred) > pr.eps_fine && rolled) {
                 n.mode = MODE_ORIENT;
                 n.fresh = 1;
@@ -426,16 +431,22 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // (L18) in-phase dither: the roll follows chi_d = b sin(phase), which turns u by
             // (1 + kappa)-fold, |1 + kappa| b = 0.70 b (F2); tau2 adds A sin(phase) along u, whose mean
             // push across u is A 0.70 b / 2. A = 2 a_perp / (0.70 b_max), capped at dither_acc; the
-            // roll amplitude b ramps up with |A| from a dead band (no dither when nothing is to be
-            // pushed) to b_max: dither_roll, or less where 70 % of the roll budget (L8) cannot swing it.
+            // dither starts when |a_perp| exceeds dither_on and stops below dither_off (so a small
+            // residual is left alone and a started correction is finished); the roll amplitude b ramps
+            // up with |A| to b_max: dither_roll, or less where 70 % of the roll budget (L8) cannot swing it.
             let b_max = pr.dither_roll.min(0.7 * a_rl / (pr.dither_w * pr.dither_w));
             let turn = (2.0 - 2.0 * pr.k4 / pr.k1).abs() * b_max;
             let ramp = pr.dither_gate * pr.dither_acc;
-            let (a_dith, share) = if turn > 0.0 && ramp > 0.0 {
+            if a_perp.abs() > pr.dither_on {
+                n.dither = 1;
+            } else if a_perp.abs() < pr.dither_off {
+                n.dither = 0;
+            }
+            let (a_dith, share) = if n.dither == 1 && turn > 0.0 && ramp > 0.0 {
                 let a = (2.0 * a_perp / turn).clamp(-pr.dither_acc, pr.dither_acc);
-                (a, ((a.abs() - 2.0 * pr.dither_dead / turn) / ramp).clamp(0.0, 1.0))
+                (a, ((a.abs() - 2.0 * pr.dither_off / turn) / ramp).clamp(0.0, 1.0))
             } else {
-                (0.0, 0.0) // no roll budget or no dither: nothing to push with
+                (0.0, 0.0) // off, or no roll budget: nothing to push with
             };
             let b = b_max * share;
             n.phase = (n.phase + pr.dither_w * h) % TAU;

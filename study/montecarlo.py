@@ -78,6 +78,7 @@ def chatter(t, x):
 
 def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0):
     import cosim  # shipped to the workers with upload_file
+    from metrics import high_frequency_rms
 
     plant = _materialize(plant_bytes, ".SphericalRobot.fmu")
     ctrl = _materialize(ctrl_bytes, ".HsmcController.fmu")
@@ -112,10 +113,12 @@ def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, 
             final_err=float(np.max(np.abs(err[-1]))),
             peak_tau1=float(np.max(np.abs(r["tau1"]))), peak_tau2=float(np.max(np.abs(r["tau2"]))),
             chatter_tau1=chatter(t, r["tau1"]), chatter_tau2=chatter(t, r["tau2"]),
+            hf_tau1=high_frequency_rms(t, r["tau1"]), hf_tau2=high_frequency_rms(t, r["tau2"]),
             max_abs_theta=float(np.max(np.abs(r["theta"]))), error="")
     except Exception as e:  # an FMU refusing a step is a result, not a crash of the study
         out.update(finite=False, settle=math.inf, settle_2pct=math.inf, final_err=math.nan, peak_tau1=math.nan,
-                   peak_tau2=math.nan, chatter_tau1=math.nan, chatter_tau2=math.nan, max_abs_theta=math.nan,
+                   peak_tau2=math.nan, chatter_tau1=math.nan, chatter_tau2=math.nan, hf_tau1=math.nan,
+                   hf_tau2=math.nan, max_abs_theta=math.nan,
                    error=str(e)[:200])
     return out
 
@@ -169,6 +172,7 @@ def main(argv=None):
         client = Client(cluster)
     try:
         client.upload_file(str(ROOT / "python" / "cosim.py"))
+        client.upload_file(str(ROOT / "study" / "metrics.py"))
         plant_bytes = (a.fmu_dir / "SphericalRobot.fmu").read_bytes()
         ctrl_bytes = (a.fmu_dir / "HsmcController.fmu").read_bytes()
         pb, cb = client.scatter([plant_bytes, ctrl_bytes], broadcast=True)
@@ -222,6 +226,8 @@ def write_outputs(a, results, wall):
     peak2 = np.nanmax([r["peak_tau2"] for r in results])
     ch1 = np.array([r["chatter_tau1"] for r in results], dtype=float)
     ch2 = np.array([r["chatter_tau2"] for r in results], dtype=float)
+    hf1 = np.array([r["hf_tau1"] for r in results], dtype=float)
+    hf2 = np.array([r["hf_tau2"] for r in results], dtype=float)
     fin = settle[np.isfinite(settle)]
     pct = (lambda q: f"{np.percentile(fin, q):.2f} s") if len(fin) else (lambda q: "n/a")
 
@@ -270,6 +276,7 @@ bounds; wall time {wall:.0f} s.
 | settling time median / p90 / p95 | {pct(50)} / {pct(90)} / {pct(95)} |
 | peak torques over all runs | tau1 {peak1:.3g} N.m, tau2 {peak2:.3g} N.m |
 | chattering (sign changes of dtau/dt per s), median / max | tau1 {np.nanmedian(ch1):.2f} / {np.nanmax(ch1):.1f}; tau2 {np.nanmedian(ch2):.2f} / {np.nanmax(ch2):.1f} |
+| chattering amplitude (RMS of tau minus its 25 ms moving average, from 1 s), median / max | tau1 {np.nanmedian(hf1):.3f} / {np.nanmax(hf1):.3f} N.m; tau2 {np.nanmedian(hf2):.3f} / {np.nanmax(hf2):.3f} N.m |
 
 Sampled: start and target phi, psi uniform in [-pi, pi], theta uniform in [-0.9, 0.9] rad; the
 controller's k1, k2 each off by a uniform +-10 % from the plant's (eq. 26 with the estimated

@@ -83,7 +83,8 @@ class Params:
         self.dither_w = 45.0       # rad/s: dither angular frequency
         self.dither_acc = 6.0      # rad/s^2: largest dither part of k2 tau2
         self.dither_gate = 0.3     # share of dither_acc above which the roll amplitude is full
-        self.dither_dead = 0.004   # rad/s^2: no dither below this across-u demand
+        self.dither_on = 0.012     # rad/s^2: the dither starts above this across-u demand
+        self.dither_off = 0.002    # rad/s^2: ... and stops below this one
         for k, v in kw.items():
             if not hasattr(self, k):
                 raise KeyError(k)
@@ -91,7 +92,7 @@ class Params:
 
 
 class Internal:
-    """Fixed internal state: 7 floats, 2 ints."""
+    """Fixed internal state: 7 floats, 3 ints."""
 
     def __init__(self, alpha0=0.0):
         self.mode = MODE_ORIENT    # int
@@ -103,13 +104,14 @@ class Internal:
         self.tau1_prev = 0.0       # float: tau1 applied over the last step
         self.phase = 0.0           # float: HOLD's dither phase
         self.u_mean = 0.0          # float: HOLD's filtered target-frame direction of u
+        self.dither = 0            # int: HOLD, 1 while the dither works
 
     def copy(self):
         n = Internal()
         n.mode = self.mode; n.fresh = self.fresh
         n.alpha_hat = self.alpha_hat; n.dalpha_hat = self.dalpha_hat
         n.alpha_d = self.alpha_d; n.dalpha_d = self.dalpha_d; n.tau1_prev = self.tau1_prev
-        n.phase = self.phase; n.u_mean = self.u_mean
+        n.phase = self.phase; n.u_mean = self.u_mean; n.dither = self.dither
         return n
 
 
@@ -277,6 +279,7 @@ def step(P, st, inp, h):
             n.mode = MODE_HOLD
             n.u_mean = al - chi
             n.phase = 0.0
+            n.dither = 0
         elif gam > P.eps_out or (max(gam, gpred) > P.eps_fine and rolled):
             n.mode = MODE_ORIENT
             n.fresh = 1
@@ -365,11 +368,15 @@ def step(P, st, inp, h):
         b_max = min(P.dither_roll, 0.7 * A_r / (P.dither_w * P.dither_w))  # within the roll budget
         turn = abs(2.0 - 2.0 * P.k4 / P.k1) * b_max
         ramp = P.dither_gate * P.dither_acc
-        if turn > 0.0 and ramp > 0.0:
+        if abs(a_perp) > P.dither_on:       # hysteresis: start above dither_on, stop below dither_off
+            n.dither = 1
+        elif abs(a_perp) < P.dither_off:
+            n.dither = 0
+        if n.dither == 1 and turn > 0.0 and ramp > 0.0:
             a_dith = clamp(2.0 * a_perp / turn, -P.dither_acc, P.dither_acc)
-            share = clamp((abs(a_dith) - 2.0 * P.dither_dead / turn) / ramp, 0.0, 1.0)
+            share = clamp((abs(a_dith) - 2.0 * P.dither_off / turn) / ramp, 0.0, 1.0)
         else:
-            a_dith, share = 0.0, 0.0       # no roll budget or no dither: nothing to push with
+            a_dith, share = 0.0, 0.0       # off, or no roll budget: nothing to push with
         b = b_max * share
         n.phase = math.fmod(n.phase + P.dither_w * h, TWO_PI)
         sp = math.sin(n.phase); cp = math.cos(n.phase)
