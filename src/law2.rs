@@ -1,6 +1,6 @@
 //! Law 2: a sequenced, smooth sliding-mode attitude law that brings all three angles to their
 //! targets, where eqs. (50), (57) only drive S = C s2 + s3 to zero. Derivation, numbered
-//! equations (L1)-(L15) and measured performance: docs/law2.md. Tags below name those equations.
+//! equations (L1)-(L18) and measured performance: docs/law2.md. Tags below name those equations.
 //!
 //! The error is split, in the body frame, into a tilt (rotation by gamma about an axis n in the
 //! body y-z plane) followed by a roll chi about the body x axis: R_ref = R Rot(n, gamma) Rx(chi).
