@@ -131,7 +131,7 @@ impl Default for Params {
             trim_max: 0.1,
             a_floor: 2.0,
             hold_in: 0.019,
-            hold_out: 0.025,
+            hold_out: 0.05,
             hold_chi_out: 0.015,
             hold_kp_roll: 900.0,
             hold_kd_roll: 60.0,

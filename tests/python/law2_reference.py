@@ -72,7 +72,7 @@ class Params:
         self.plan = 1             # 1: choose alpha branch (mod pi) minimizing A+C time
         # final hold (HOLD), docs/law2.md (L16)-(L18)
         self.hold_in = 0.019      # rad: ROLL -> HOLD below this tilt once the roll is done
-        self.hold_out = 0.025     # rad: HOLD -> ORIENT above this tilt
+        self.hold_out = 0.05      # rad: HOLD -> ORIENT above this tilt
         self.hold_chi_out = 0.015  # rad: ... or this roll error
         self.hold_kp_roll = 900.0  # 1/s^2: roll tracking
         self.hold_kd_roll = 60.0   # 1/s
