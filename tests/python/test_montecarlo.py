@@ -66,5 +66,6 @@ def test_runs_on_a_cluster_given_by_address(fmu_dir, tmp_path):
         assert float(r["peak_tau1"]) <= 5.0 + 1e-12  # the default limit is applied
     text = (tmp_path / "montecarlo.md").read_text()
     assert "law 1" in text and "settled" in text
+    assert "chattering amplitude" in text and all("hf_tau1" in r for r in rows)
     assert (tmp_path / "montecarlo_settling.png").stat().st_size > 1000
     assert (tmp_path / "montecarlo_success_map.png").stat().st_size > 1000
