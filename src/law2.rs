@@ -282,6 +282,8 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
     let a_a = ((2.0 * pr.k1 - 2.0 * pr.k4).abs() * pr.tau1_max).min(pr.acc_cap);
     let a_rl = (pr.k1 * pr.tau1_max).min(pr.acc_cap);
     let a_al = ((pr.k1 - 2.0 * pr.k4).abs() * pr.tau1_max).min(pr.acc_cap);
+    // (F2) d(alpha - alpha_n)/d(roll) = 1 + kappa, kappa = 1 - 2 k4 / k1: how far u turns per roll
+    let kap1 = 2.0 - 2.0 * pr.k4 / pr.k1;
 
     // (L9) tilt sliding vector S = w_yz - sigma(eps), sigma(eps) = g(gamma) eps
     let a_s = pr.rho * a_t;
@@ -357,8 +359,6 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             if n.fresh == 1 {
                 let b0 = near_branch(raw, ah);
                 n.alpha_d = b0;
-                // d(alpha - alpha_n)/d(roll) = 1 + kappa, kappa = 1 - 2 k4 / k1
-                let kap1 = 2.0 - 2.0 * pr.k4 / pr.k1;
                 let mut best = f64::INFINITY;
                 for kk in -2..=2 {
                     let bk = b0 + kk as f64 * PI;
@@ -435,7 +435,7 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // residual is left alone and a started correction is finished); the roll amplitude b ramps
             // up with |A| to b_max: dither_roll, or less where 70 % of the roll budget (L8) cannot swing it.
             let b_max = pr.dither_roll.min(0.7 * a_rl / (pr.dither_w * pr.dither_w));
-            let turn = (2.0 - 2.0 * pr.k4 / pr.k1).abs() * b_max;
+            let turn = kap1.abs() * b_max;
             let ramp = pr.dither_gate * pr.dither_acc;
             if a_perp.abs() > pr.dither_on {
                 n.dither = 1;

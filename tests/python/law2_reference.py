@@ -222,6 +222,7 @@ def step(P, st, inp, h):
     A_a = min(abs(2.0 * P.k1 - 2.0 * P.k4) * P.tau1_max, P.acc_cap)  # alpha steering
     A_r = min(P.k1 * P.tau1_max, P.acc_cap)                   # roll
     A_al = min(abs(P.k1 - 2.0 * P.k4) * P.tau1_max, P.acc_cap)  # alpha alone (p free)
+    kap1 = 2.0 - 2.0 * P.k4 / P.k1      # (F2) d(alpha - alpha_n)/d(roll) = 1 + kappa
 
     # ---- (L9) tilt sliding vector S = w_yz - sigma(eps) ---------------------------
     a_s = P.rho * A_t
@@ -298,7 +299,6 @@ def step(P, st, inp, h):
                 b0 = near_branch(raw, ah)
                 n.alpha_d = b0
                 if P.plan == 1:
-                    kap1 = 2.0 - 2.0 * P.k4 / P.k1      # d(alpha - alpha_n)/d(roll) = 1 + kappa
                     best = 1e30
                     for kk in (-2, -1, 0, 1, 2):
                         bk = b0 + kk * PI
@@ -366,7 +366,7 @@ def step(P, st, inp, h):
         # (L18) in-phase dither: roll chi_d = b sin(phase) turns u by 0.70 b sin(phase) (F2);
         # tau2 adds A sin(phase): mean push across u A 0.70 b / 2
         b_max = min(P.dither_roll, 0.7 * A_r / (P.dither_w * P.dither_w))  # within the roll budget
-        turn = abs(2.0 - 2.0 * P.k4 / P.k1) * b_max
+        turn = abs(kap1) * b_max
         ramp = P.dither_gate * P.dither_acc
         if abs(a_perp) > P.dither_on:       # hysteresis: start above dither_on, stop below dither_off
             n.dither = 1
