@@ -70,10 +70,10 @@ def settling_time(t, err, tol):
 
 
 def chatter(t, x):
-    """Sign changes of dx/dt per second (a chattering measure)."""
-    d = np.diff(x)
-    d = d[np.abs(d) > 1e-9 * max(1.0, np.max(np.abs(x)))]
-    return float(np.count_nonzero(np.diff(np.sign(d)) != 0) / (t[-1] - t[0]))
+    """Sign changes of dx/dt per second (study/metrics.py), ignoring steps below 1e-9 of the
+    torque's scale."""
+    from metrics import chattering_rate
+    return chattering_rate(t, x, floor=1e-9 * max(1.0, float(np.max(np.abs(x)))))
 
 
 def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0):
