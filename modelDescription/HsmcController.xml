@@ -174,7 +174,7 @@
       description="Law 2: reaching rate inside the boundary layers (L7), (L10)">
       <Real unit="1/s" start="50" min="1e-9"/></ScalarVariable>
     <ScalarVariable name="law2_k_hold" valueReference="40" causality="parameter" variability="tunable" initial="exact"
-      description="Law 2: tilt-rate damping during ROLL (L13), and the tilt hold along u in HOLD (L16)">
+      description="Law 2: tilt-rate damping during ROLL (L15b), and the tilt hold along u in HOLD (L16)">
       <Real unit="1/s" start="30" min="0"/></ScalarVariable>
     <ScalarVariable name="mode" valueReference="41" causality="output" variability="discrete" initial="calculated"
       description="Law 2 phase (L11): 0 = orient the sleeve, 1 = move (tilt), 2 = roll, 3 = hold (with the dither across u); -1 under laws 0 and 1">

@@ -8,7 +8,8 @@
 //! both the body (roll) and alpha. Three modes:
 //! - ORIENT: tau1 steers alpha onto the tilt axis (branch mod pi planned); tau2 only damps.
 //! - MOVE:   tau2 removes the tilt as an eigen-axis rotation; tau1 holds alpha (small trim).
-//! - ROLL:   tau1 removes chi; tau2 only damps; back to ORIENT if the tilt drifts out.
+//! - ROLL:   tau1 removes chi; tau2 damps, and past a few mrad of tilt also pushes it back along
+//!   the sweeping u (L15b); back to ORIENT if the tilt drifts out all the same.
 //! - HOLD:   the final hold against disturbances: tau2 holds the tilt along u, tau1 the roll, and
 //!   an in-phase roll/tau2 dither pushes across u on demand; back to ORIENT only if the error
 //!   leaves a band wider than the touch-up thresholds.
@@ -48,12 +49,18 @@ pub struct Params {
     pub k_s: f64,
     /// Tilt-rate damping during ROLL [1/s].
     pub k_hold: f64,
-    /// MOVE -> ROLL below the tilt eps_in [rad] and the tilt rate v_roll [rad/s] (also ORIENT ->
-    /// ROLL); v_in [rad/s] bounds the roll rate at which the roll counts as done and the along-u
-    /// rate at which MOVE re-plans.
+    /// ROLL's tilt push (L15b): stiffness [1/s2], reached over roll_tilt_w [rad] of tilt above
+    /// roll_tilt0 [rad]; below roll_tilt0 ROLL only damps.
+    pub roll_kp: f64,
+    pub roll_tilt0: f64,
+    pub roll_tilt_w: f64,
+    /// MOVE -> ROLL below the tilt eps_in [rad] and the tilt rate v_roll [rad/s]; ORIENT -> ROLL
+    /// below the tilt eps_fine and the tilt rate v_fine [rad/s]; v_in [rad/s] bounds the roll rate
+    /// at which the roll counts as done and the along-u rate at which MOVE re-plans.
     pub eps_in: f64,
     pub v_in: f64,
     pub v_roll: f64,
+    pub v_fine: f64,
     /// After the roll, re-touch a tilt above this [rad]; ROLL -> ORIENT above eps_out [rad].
     pub eps_fine: f64,
     pub eps_out: f64,
@@ -115,11 +122,15 @@ impl Default for Params {
             c_m: 8.5,
             k_s: 50.0,
             k_hold: 30.0,
+            roll_kp: 25.0,
+            roll_tilt0: 0.006,
+            roll_tilt_w: 0.006,
             eps_in: 0.004,
             v_in: 0.008,
             v_roll: 0.012,
+            v_fine: 0.1,
             eps_fine: 0.014,
-            eps_out: 0.025,
+            eps_out: 0.035,
             across_out: 0.05,
             t_pred: 0.7,
             chi_done: 0.003,
@@ -309,7 +320,7 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
     let e_a_prev = ah - n.alpha_d;
     match n.mode {
         MODE_ORIENT => {
-            if gam < pr.eps_fine && wn < pr.v_roll {
+            if gam < pr.eps_fine && wn < pr.v_fine {
                 n.mode = MODE_ROLL;
             } else if n.fresh == 0 && e_a_prev.abs() < pr.al_in && (dah + p - n.dalpha_d).abs() < pr.dal_in {
                 n.mode = MODE_MOVE;
@@ -392,7 +403,12 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
     if n.mode == MODE_ORIENT {
         au = -pr.k_s * (q * ca + r * sa); // no tilt push while orienting: damp only
     } else if n.mode == MODE_ROLL {
-        au = -pr.k_hold * (q * ca + r * sa);
+        // (L15b) damping along u; past roll_tilt0 of tilt, blended over roll_tilt_w into a PD on
+        // the tilt along the sweeping u with the tilt's rate in the rolling body, eps' = -w - p J eps
+        let damp = -pr.k_hold * (q * ca + r * sa);
+        let push = pr.roll_kp * (ey * ca + ez * sa) + pr.k_hold * (dey * ca + dez * sa);
+        let blend = if pr.roll_tilt_w > 0.0 { ((gam - pr.roll_tilt0) / pr.roll_tilt_w).clamp(0.0, 1.0) } else { 0.0 };
+        au = damp + blend * (push - damp);
     } else if n.mode == MODE_HOLD {
         // (L16) along u: w' = k_p eps - k_hold w, critically damped (k_p = k_hold^2 / 4)
         au = 0.25 * pr.k_hold * pr.k_hold * (ey * ca + ez * sa) - pr.k_hold * (q * ca + r * sa);

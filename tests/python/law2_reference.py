@@ -21,8 +21,9 @@ Modes (Internal.mode):
                     planned); tau2 only damps (q, r) along u.
   MODE_MOVE   = 1 : (phase B) tau2 = projection of the tilt sliding demand on u; tau1
                     keeps alpha at the move axis plus a bounded trim (across-u demand).
-  MODE_ROLL   = 2 : (phase C) tau1 removes the roll error chi; tau2 only damps (q, r)
-                    along the sweeping u. Touch-up (back to ORIENT) on tilt > eps_out,
+  MODE_ROLL   = 2 : (phase C) tau1 removes the roll error chi; tau2 damps (q, r) along
+                    the sweeping u and, past a few mrad of tilt, pushes the tilt back
+                    along it (L15b). Touch-up (back to ORIENT) on tilt > eps_out,
                     or when the roll is done and the (predicted) tilt exceeds eps_fine.
 """
 import math
@@ -53,12 +54,16 @@ class Params:
         self.c_r = 50.0           # 1/s: slope of the roll surface near 0
         self.k_s = 50.0           # 1/s: reaching rate inside the boundary layers
         self.k_hold = 30.0        # 1/s: tilt-hold reaching rate during ROLL
+        self.roll_kp = 25.0       # 1/s^2: ROLL's tilt push along u (L15b) ...
+        self.roll_tilt0 = 0.006   # rad: ... above this tilt ...
+        self.roll_tilt_w = 0.006  # rad: ... reached over this much more
         self.eps_in = 0.004       # rad: tilt error below which ROLL may start
         self.eps_fine = 0.014     # rad: after the roll is done, re-touch a tilt above this
         self.v_in = 0.008         # rad/s: roll rate below which the roll counts as done
-        self.v_roll = 0.012       # rad/s: tilt rate below which ROLL may start
+        self.v_roll = 0.012       # rad/s: tilt rate below which ROLL may start (from MOVE)
+        self.v_fine = 0.1         # rad/s: ... from ORIENT, with the tilt below eps_fine
         self.across_out = 0.05    # rad: MOVE -> ORIENT when the tilt across u exceeds that along u by this
-        self.eps_out = 0.025      # rad: tilt error above which ROLL falls back to ORIENT
+        self.eps_out = 0.035      # rad: tilt error above which ROLL falls back to ORIENT
         self.t_pred = 0.7         # s: horizon of the drift prediction that triggers a touch-up
         self.chi_done = 0.003     # rad: roll error regarded as done (with |p| < v_in)
         self.al_in = 0.003        # rad: alpha alignment error to leave ORIENT for MOVE
@@ -255,7 +260,7 @@ def step(P, st, inp, h):
     # ---- (L11) mode logic with hysteresis ----------------------------------
     e_a_prev = ah - n.alpha_d
     if n.mode == MODE_ORIENT:
-        if gam < P.eps_fine and wn < P.v_roll:
+        if gam < P.eps_fine and wn < P.v_fine:
             n.mode = MODE_ROLL
         elif n.fresh == 0 and abs(e_a_prev) < P.al_in and abs(dah + p - n.dalpha_d) < P.dal_in:
             n.mode = MODE_MOVE
@@ -326,9 +331,13 @@ def step(P, st, inp, h):
     if n.mode == MODE_ORIENT:
         Au = -P.k_s * (q * ca + r * sa)             # no tilt push while orienting: damp only
     elif n.mode == MODE_ROLL:
-        # damping only: a position hold through the sweeping u leaves a rate across u
-        # behind (the across-u part of S is carried along by the sweep)
-        Au = -P.k_hold * (q * ca + r * sa)
+        # (L15b) damping only for a small tilt (a stiff hold through the sweeping u leaves
+        # a rate across u behind); past roll_tilt0, blended over roll_tilt_w into a PD on the
+        # tilt along u with its rate in the rolling body, eps' = -w - p J eps
+        damp = -P.k_hold * (q * ca + r * sa)
+        push = P.roll_kp * (ey * ca + ez * sa) + P.k_hold * (dey * ca + dez * sa)
+        blend = min(max((gam - P.roll_tilt0) / P.roll_tilt_w, 0.0), 1.0) if P.roll_tilt_w > 0.0 else 0.0
+        Au = damp + blend * (push - damp)
     elif n.mode == MODE_HOLD:
         # (L16) along u: w' = k_p eps - k_hold w, critically damped (k_p = k_hold^2 / 4)
         Au = 0.25 * P.k_hold * P.k_hold * (ey * ca + ez * sa) - P.k_hold * (q * ca + r * sa)
