@@ -197,18 +197,25 @@ def main(argv=None):
 
 
 def by_frequency(results, ok):
-    """Success against the slowest of the three disturbance frequencies: a disturbance across the
-    direction tau2 can push is rejected only when it is fast enough (docs/law2.md, section 7)."""
-    fmin = np.array([min(r["d1_freq"], r["d2_freq"], r["d3_freq"]) for r in results])
+    """Success against the slowest of the three disturbance frequencies, and against each d_i's own
+    frequency: a disturbance across the direction tau2 can push is rejected only when it is fast
+    enough, and d3 (the largest bound) decides most cases (docs/law2.md, section 7)."""
+    f = np.array([[r["d1_freq"], r["d2_freq"], r["d3_freq"]] for r in results])
+    keys = [("slowest", f.min(axis=1))] + [(f"f{j + 1}", f[:, j]) for j in range(3)]
     edges = [0.0, 0.3, 0.6, 1.0, 1.5, np.inf]
     rows = []
     for lo, hi in zip(edges[:-1], edges[1:]):
-        m = (fmin >= lo) & (fmin < hi)
-        if m.any():
+        cells = []
+        for _, fk in keys:
+            m = (fk >= lo) & (fk < hi)
+            cells.append(f"{m.sum()}: {100 * ok[m].mean():.1f} %" if m.any() else "-")
+        if any(c != "-" for c in cells):
             label = f">= {lo:g} Hz" if not np.isfinite(hi) else f"{lo:g} - {hi:g} Hz"
-            rows.append(f"| {label} | {m.sum()} | {100 * ok[m].mean():.1f} % |")
-    return ("\nBy the slowest disturbance frequency min(f1, f2, f3):\n\n| slowest frequency | runs | settled by "
-            f"{DEADLINE:g} s |\n|---|---:|---:|\n" + "\n".join(rows) + "\n")
+            rows.append(f"| {label} | " + " | ".join(cells) + " |")
+    return (f"\nSettled by {DEADLINE:g} s against the disturbance frequencies (runs in the band: share settled), "
+            "by the slowest min(f1, f2, f3) and by each d_i's own frequency:\n\n"
+            "| frequency | slowest | f1 (d1, roll) | f2 (d2, theta) | f3 (d3, psi) |\n|---|---:|---:|---:|---:|\n"
+            + "\n".join(rows) + "\n")
 
 
 def write_outputs(a, results, wall):

@@ -32,15 +32,17 @@ def test_frequency_band_is_respected_and_the_default_band_unchanged():
     assert [c["phi0"] for c in fast] == [c["phi0"] for c in default]
 
 
-def test_success_is_broken_down_by_the_slowest_disturbance_frequency():
+def test_success_is_broken_down_by_the_disturbance_frequencies():
     import numpy as np
-    results = [dict(d1_freq=f1, d2_freq=1.9, d3_freq=1.8) for f1 in (0.2, 0.25, 0.7, 1.2)]
+    results = [dict(d1_freq=f1, d2_freq=1.9, d3_freq=f3) for f1, f3 in ((0.2, 1.8), (0.25, 1.8), (0.7, 0.4), (1.2, 1.8))]
     ok = np.array([True, False, True, True])
     table = montecarlo.by_frequency(results, ok)
-    assert "| 0 - 0.3 Hz | 2 | 50.0 % |" in table
-    assert "| 0.6 - 1 Hz | 1 | 100.0 % |" in table
-    assert "| 1 - 1.5 Hz | 1 | 100.0 % |" in table
-    assert "0.3 - 0.6" not in table  # empty bins are left out
+    # columns: slowest, f1, f2, f3; a band with no run in a column shows "-"; no row is empty here
+    assert "| 0 - 0.3 Hz | 2: 50.0 % | 2: 50.0 % | - | - |" in table
+    assert "| 0.3 - 0.6 Hz | 1: 100.0 % | - | - | 1: 100.0 % |" in table
+    assert "| 0.6 - 1 Hz | - | 1: 100.0 % | - | - |" in table
+    assert "| 1 - 1.5 Hz | 1: 100.0 % | 1: 100.0 % | - | - |" in table
+    assert "| >= 1.5 Hz | - | - | 4: 75.0 % | 3: 66.7 % |" in table
 
 
 def test_settling_time():
