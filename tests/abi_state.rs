@@ -308,14 +308,14 @@ fn crc32(data: &[u8]) -> u32 {
     !crc
 }
 
-/// The documented format: magic, version 1, payload length, CRC-32 of everything before it.
+/// The documented format: magic, version 2, payload length, CRC-32 of everything before it.
 #[test]
 fn serialized_format_matches_docs() {
     for fmu in both() {
         let i = fmu.instance(&format!("{}-format", fmu.model));
         let b = serialized(&i);
         assert_eq!(&b[..8], b"SHSMCFMU");
-        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 1);
+        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 2);
         let n = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
         assert_eq!(b.len(), 16 + n + 4);
         assert_eq!(u32::from_le_bytes(b[16 + n..].try_into().unwrap()), crc32(&b[..16 + n]));
@@ -333,6 +333,38 @@ fn serialized_format_matches_docs() {
         let mut big = vec![0xEEu8; b.len() + 10];
         assert_eq!(i.serialize_into(s, &mut big), OK);
         assert_eq!(&big[..b.len()], &b[..]);
+        assert_eq!(i.free_state(&mut s), OK);
+    }
+}
+
+/// A buffer of another format version (here: 1, written by builds before law 2's memory grew)
+/// is refused even when its CRC is right, and the log names both versions; its payload is not
+/// guessed at.
+#[test]
+fn states_of_another_format_version_are_rejected() {
+    for fmu in both() {
+        let i = fmu.instance(&format!("{}-version", fmu.model));
+        i.init();
+        let good = serialized(&i);
+        for version in [1u32, 3, u32::MAX] {
+            let mut b = good.clone();
+            b[8..12].copy_from_slice(&version.to_le_bytes());
+            let n = b.len() - 4;
+            let crc = crc32(&b[..n]);
+            b[n..].copy_from_slice(&crc.to_le_bytes());
+            let k = i.log_len();
+            assert_rejected(&i, &b, &format!("format version {version}"));
+            let logs = i.logs();
+            assert!(
+                logs[k..].iter().any(|e| e.message.contains(&format!("format {version}")) && e.message.contains("reads 2")),
+                "{:?}",
+                &logs[k..]
+            );
+        }
+        // The unmodified buffer still restores.
+        let mut s = null_mut();
+        assert_eq!(i.deserialize(&good, &mut s), OK, "{:?}", i.logs());
+        assert!(!s.is_null());
         assert_eq!(i.free_state(&mut s), OK);
     }
 }

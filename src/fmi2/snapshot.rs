@@ -19,7 +19,10 @@ use super::model::Model;
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: &[u8; 8] = b"SHSMCFMU";
-pub const FORMAT_VERSION: u32 = 1;
+/// Bumped whenever the payload changes (docs/state-format.md, "Compatibility"). 2: law 2's memory
+/// gained HOLD's phase, u_mean and dither flag (HsmcController); version 1 buffers, written by
+/// earlier builds with a shorter law 2 memory, are refused instead of being misread.
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 16;
 const TRAILER: usize = 4;
 
