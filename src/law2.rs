@@ -93,8 +93,6 @@ pub struct Params {
     /// HOLD's across-u demand gains [1/s2, 1/s] (L17): slow against the dither.
     pub hold_kp_across: f64,
     pub hold_kd_across: f64,
-    /// Bandwidth of the filter on u's target-frame direction [rad/s] (L17).
-    pub hold_w_u: f64,
     /// Dither (L18): roll amplitude [rad], angular frequency [rad/s], largest tau2 part [rad/s2],
     /// the share of that part over which the roll amplitude ramps up to full, and the across-u
     /// demands [rad/s2] above which the dither starts and below which it stops (hysteresis).
@@ -148,7 +146,6 @@ impl Default for Params {
             hold_kd_roll: 60.0,
             hold_kp_across: 4.0,
             hold_kd_across: 4.0,
-            hold_w_u: 3.0,
             dither_roll: 0.006,
             dither_w: 45.0,
             dither_acc: 6.0,
@@ -159,7 +156,7 @@ impl Default for Params {
     }
 }
 
-/// The law's whole memory: 3 integers, 7 floats.
+/// The law's whole memory: 3 integers, 6 floats.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Internal {
     pub mode: i32,
@@ -173,16 +170,15 @@ pub struct Internal {
     pub dalpha_d: f64,
     /// tau1 applied over the last step.
     pub tau1_prev: f64,
-    /// HOLD: the dither's phase [rad] and the filtered target-frame direction of u [rad] (L17).
+    /// HOLD: the dither's phase [rad] (L18).
     pub phase: f64,
-    pub u_mean: f64,
     /// HOLD: 1 while the dither works (L18).
     pub dither: i32,
 }
 
 impl Internal {
     pub fn new(alpha0: f64) -> Self {
-        Internal { mode: MODE_ORIENT, fresh: 1, alpha_hat: alpha0, dalpha_hat: 0.0, alpha_d: alpha0, dalpha_d: 0.0, tau1_prev: 0.0, phase: 0.0, u_mean: 0.0, dither: 0 }
+        Internal { mode: MODE_ORIENT, fresh: 1, alpha_hat: alpha0, dalpha_hat: 0.0, alpha_d: alpha0, dalpha_d: 0.0, tau1_prev: 0.0, phase: 0.0, dither: 0 }
     }
 }
 
@@ -345,7 +341,6 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             let rolled = chi.abs() < pr.chi_done && p.abs() < pr.v_in;
             if rolled && gam < pr.hold_in {
                 n.mode = MODE_HOLD;
-                n.u_mean = al - chi;
                 n.phase = 0.0;
                 n.dither = 0;
             } else if gam > pr.eps_out || (gam.max(gpred) > pr.eps_fine && rolled) {
@@ -436,13 +431,12 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             (-u / pr.k1, s)
         }
         _ => {
-            // (L17) across u: u's direction in the target frame is alpha - chi (F2: it turns at
-            // -0.70 p); its filtered mean u_mean defines the across direction v, expressed in the
-            // body as the angle u_mean + chi. The demand across v is slow against the dither.
-            let th_u = al - chi;
-            let rf = (-pr.hold_w_u * h).exp();
-            n.u_mean = th_u + rf * wrap_pi(n.u_mean - th_u);
-            let (s0, c0) = (n.u_mean + chi).sin_cos();
+            // (L17) across u: u's direction in the target frame is alpha - chi, which turns at
+            // (1 + kappa) p + c (F2); alpha - chi + (1 + kappa) chi turns only with the sleeve drift c:
+            // where u points at zero roll error, free of the dither's swing and without lag when c
+            // turns u. v is across it; in the body, at the angle alpha + (1 + kappa) chi + pi/2.
+            // The demand across v is slow against the dither.
+            let (s0, c0) = (al + kap1 * chi).sin_cos();
             let a_perp = pr.hold_kp_across * (-ey * s0 + ez * c0) - pr.hold_kd_across * (-q * s0 + r * c0);
             // (L18) in-phase dither: the roll follows chi_d = b sin(phase), which turns u by
             // (1 + kappa)-fold, |1 + kappa| b = 0.70 b (F2); tau2 adds A sin(phase) along u, whose mean

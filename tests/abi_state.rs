@@ -337,7 +337,7 @@ fn serialized_format_matches_docs() {
     }
 }
 
-/// A buffer of another format version (here: 1, written by builds before law 2's memory grew)
+/// A buffer of another format version (here: 1, written by builds with another law 2 memory)
 /// is refused even when its CRC is right, and the log names both versions; its payload is not
 /// guessed at.
 #[test]

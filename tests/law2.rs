@@ -1,6 +1,8 @@
 //! Law 2's final hold (docs/law2.md (L16)-(L18)) on the plant of eq. (28): a tilt across u, which
 //! no torque can push directly (F1), is brought back by the in-phase roll/tau2 dither alone,
-//! without leaving HOLD for a touch-up roll; with the dither switched off it stays.
+//! without leaving HOLD for a touch-up roll; with the dither switched off it stays; and while the
+//! sleeve drifts (u turning), the dither stays a smooth oscillation instead of switching at the
+//! sample rate.
 
 use spherical_hsmc::hsmc::Measurement;
 use spherical_hsmc::law2::{self, Internal, Params, MODE_HOLD};
@@ -19,22 +21,27 @@ struct Run {
     /// Every step stayed in HOLD.
     held: bool,
     max_tau: (f64, f64),
+    /// tau1 at every step.
+    tau1: Vec<f64>,
 }
 
 /// Target: the origin. Start: rotated by `yaw` about the body z axis, at rest; the sleeve at
-/// alpha = 0, so u = body y and the error lies across u. The law starts in HOLD, as after a roll.
-fn run(pr: &Params, yaw: f64, h: f64, t_end: f64) -> Run {
+/// alpha = 0, so u = body y and the error lies across u; the sleeve turning at `z7` relative to
+/// the shell (z7 + (2 k4 / k1) p is conserved, F4: u keeps turning at that rate while the roll is
+/// held). The law starts in HOLD, as after a roll.
+fn run(pr: &Params, yaw: f64, z7: f64, h: f64, t_end: f64) -> Run {
     let k = gains();
-    let mut x = State::new([0.0, 0.0, yaw], [0.0; 3], 0.0, 0.0);
-    let mut mem = Internal { mode: MODE_HOLD, fresh: 0, u_mean: 0.0, ..Internal::new(0.0) };
+    let mut x = State::new([0.0, 0.0, yaw], [0.0; 3], z7, 0.0);
+    let mut mem = Internal { mode: MODE_HOLD, fresh: 0, ..Internal::new(0.0) };
     let n = (t_end / h).round() as usize;
-    let mut r = Run { final_error: 0.0, max_roll: 0.0, held: true, max_tau: (0.0, 0.0) };
+    let mut r = Run { final_error: 0.0, max_roll: 0.0, held: true, max_tau: (0.0, 0.0), tau1: Vec::with_capacity(n) };
     for i in 0..n {
         let m = Measurement { phi: x.euler[0], theta: x.euler[1], psi: x.euler[2], p: x.omega[0], q: x.omega[1], r: x.omega[2], alpha: x.alpha };
         let (out, next) = law2::step(pr, &mem, &m, &[0.0; 3], h);
         mem = next;
         r.held &= out.mode == MODE_HOLD;
         r.max_tau = (r.max_tau.0.max(out.tau1.abs()), r.max_tau.1.max(out.tau2.abs()));
+        r.tau1.push(out.tau1);
         let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0; 3] };
         x = x.advance(&u, &k, h, x.substeps(&u, &k, h));
         r.max_roll = r.max_roll.max(x.euler[0].abs());
@@ -54,7 +61,7 @@ fn params() -> Params {
 fn the_dither_brings_a_tilt_across_u_back_without_a_touch_up() {
     let pr = params();
     for h in [1e-3, 1e-2] {
-        let r = run(&pr, 0.012, h, 6.0);
+        let r = run(&pr, 0.012, 0.0, h, 6.0);
         assert!(r.held, "h = {h}: left HOLD");
         assert!(r.final_error < 3e-3, "h = {h}: error {} over the last second", r.final_error);
         assert!(r.max_roll < 0.02, "h = {h}: the dither rolled {} rad", r.max_roll);
@@ -65,6 +72,32 @@ fn the_dither_brings_a_tilt_across_u_back_without_a_touch_up() {
 #[test]
 fn without_the_dither_the_tilt_across_u_stays() {
     let pr = Params { dither_acc: 0.0, ..params() };
-    let r = run(&pr, 0.012, 1e-3, 6.0);
+    let r = run(&pr, 0.012, 0.0, 1e-3, 6.0);
     assert!(r.final_error > 0.011, "error {} although nothing pushes across u", r.final_error);
+}
+
+/// Sign changes of the step-to-step change of `x` per second.
+fn chattering(x: &[f64], h: f64) -> f64 {
+    let d: Vec<f64> = x.windows(2).map(|w| w[1] - w[0]).filter(|d| d.abs() > 1e-9).collect();
+    d.windows(2).filter(|w| w[0] * w[1] < 0.0).count() as f64 / (x.len() as f64 * h)
+}
+
+/// A slow roll disturbance leaves the sleeve turning (u at up to 1.5 rad/s in the Monte Carlo).
+/// The across-u direction (L17) must follow u without lag: measured from a filtered u, it lagged
+/// by a few tenths of a radian, the dither's own push along u then fed back into the across-u
+/// demand within one step, and tau1, tau2 alternated from sample to sample (160 sign changes of
+/// dtau/dt per second instead of the dither's 14).
+#[test]
+fn the_dither_stays_smooth_while_the_sleeve_turns_u() {
+    let pr = params();
+    let h = 1e-3;
+    for z7 in [-1.5, 0.5, 1.5] {
+        let r = run(&pr, 0.012, z7, h, 1.5);
+        let skip = (0.3 / h) as usize; // past the dither's start
+        let rate = chattering(&r.tau1[skip..], h);
+        // the 45 rad/s dither alone: 2 w / (2 pi) = 14.3 per second
+        assert!(rate < 20.0, "z7 = {z7}: {rate} sign changes of dtau1/dt per second");
+        let still = run(&pr, 0.012, 0.0, h, 1.5);
+        assert!(chattering(&still.tau1[skip..], h) < 20.0);
+    }
 }

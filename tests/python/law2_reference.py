@@ -83,7 +83,6 @@ class Params:
         self.hold_kd_roll = 60.0   # 1/s
         self.hold_kp_across = 4.0  # 1/s^2: across-u demand, slow against the dither
         self.hold_kd_across = 4.0  # 1/s
-        self.hold_w_u = 3.0        # rad/s: filter on u's direction in the target frame
         self.dither_roll = 0.006   # rad: dither roll amplitude
         self.dither_w = 45.0       # rad/s: dither angular frequency
         self.dither_acc = 6.0      # rad/s^2: largest dither part of k2 tau2
@@ -97,7 +96,7 @@ class Params:
 
 
 class Internal:
-    """Fixed internal state: 7 floats, 3 ints."""
+    """Fixed internal state: 6 floats, 3 ints."""
 
     def __init__(self, alpha0=0.0):
         self.mode = MODE_ORIENT    # int
@@ -108,7 +107,6 @@ class Internal:
         self.dalpha_d = 0.0        # float: filtered non-roll rate nu of alpha_d
         self.tau1_prev = 0.0       # float: tau1 applied over the last step
         self.phase = 0.0           # float: HOLD's dither phase
-        self.u_mean = 0.0          # float: HOLD's filtered target-frame direction of u
         self.dither = 0            # int: HOLD, 1 while the dither works
 
     def copy(self):
@@ -116,7 +114,7 @@ class Internal:
         n.mode = self.mode; n.fresh = self.fresh
         n.alpha_hat = self.alpha_hat; n.dalpha_hat = self.dalpha_hat
         n.alpha_d = self.alpha_d; n.dalpha_d = self.dalpha_d; n.tau1_prev = self.tau1_prev
-        n.phase = self.phase; n.u_mean = self.u_mean; n.dither = self.dither
+        n.phase = self.phase; n.dither = self.dither
         return n
 
 
@@ -283,7 +281,6 @@ def step(P, st, inp, h):
         rolled = abs(chi) < P.chi_done and abs(p) < P.v_in
         if rolled and gam < P.hold_in:
             n.mode = MODE_HOLD
-            n.u_mean = al - chi
             n.phase = 0.0
             n.dither = 0
         elif gam > P.eps_out or (max(gam, gpred) > P.eps_fine and rolled):
@@ -364,13 +361,11 @@ def step(P, st, inp, h):
         u, s1 = scalar_smc(chi, -p, P.c_r, A_r, P.rho, P.k_s)
         tau1 = -u / P.k1
     else:
-        # (L17) u's direction in the target frame is alpha - chi; its filtered mean u_mean
-        # fixes the across direction v (body angle u_mean + chi); slow demand across v
+        # (L17) u's direction in the target frame is alpha - chi, turning at (1 + kappa) p + c;
+        # alpha - chi + (1 + kappa) chi turns only with the sleeve drift c: u at zero roll error,
+        # free of the dither's swing and without lag. v across it: body angle alpha + kap1 chi + pi/2
         e_a = ah - n.alpha_d
-        th_u = al - chi
-        rf = math.exp(-P.hold_w_u * h)
-        n.u_mean = th_u + rf * wrap_pi(n.u_mean - th_u)
-        s0 = math.sin(n.u_mean + chi); c0 = math.cos(n.u_mean + chi)
+        s0 = math.sin(al + kap1 * chi); c0 = math.cos(al + kap1 * chi)
         a_perp = P.hold_kp_across * (-ey * s0 + ez * c0) - P.hold_kd_across * (-q * s0 + r * c0)
         # (L18) in-phase dither: roll chi_d = b sin(phase) turns u by 0.70 b sin(phase) (F2);
         # tau2 adds A sin(phase): mean push across u A 0.70 b / 2
