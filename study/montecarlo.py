@@ -235,6 +235,11 @@ def write_outputs(a, results, wall):
     ch2 = np.array([r["chatter_tau2"] for r in results], dtype=float)
     hf1 = np.array([r["hf_tau1"] for r in results], dtype=float)
     hf2 = np.array([r["hf_tau2"] for r in results], dtype=float)
+    def med_max(x, digits):
+        # "n/a" when no run has the figure (the amplitude needs runs longer than 1 s)
+        x = x[np.isfinite(x)]
+        return f"{np.median(x):.{digits}f} / {np.max(x):.{digits}f}" if len(x) else "n/a"
+
     fin = settle[np.isfinite(settle)]
     pct = (lambda q: f"{np.percentile(fin, q):.2f} s") if len(fin) else (lambda q: "n/a")
 
@@ -282,8 +287,8 @@ bounds; wall time {wall:.0f} s.
 | runs with NaN or a refused step | {nan} ({errors} refused by an FMU) |
 | settling time median / p90 / p95 | {pct(50)} / {pct(90)} / {pct(95)} |
 | peak torques over all runs | tau1 {peak1:.3g} N.m, tau2 {peak2:.3g} N.m |
-| chattering (sign changes of dtau/dt per s), median / max | tau1 {np.nanmedian(ch1):.2f} / {np.nanmax(ch1):.1f}; tau2 {np.nanmedian(ch2):.2f} / {np.nanmax(ch2):.1f} |
-| chattering amplitude (RMS of tau minus its 25 ms moving average, from 1 s), median / max | tau1 {np.nanmedian(hf1):.3f} / {np.nanmax(hf1):.3f} N.m; tau2 {np.nanmedian(hf2):.3f} / {np.nanmax(hf2):.3f} N.m |
+| chattering (sign changes of dtau/dt per s), median / max | tau1 {med_max(ch1, 2)}; tau2 {med_max(ch2, 2)} |
+| chattering amplitude (RMS of tau minus its 25 ms moving average, from 1 s), median / max | tau1 {med_max(hf1, 3)} N.m; tau2 {med_max(hf2, 3)} N.m |
 
 Sampled: start and target phi, psi uniform in [-pi, pi], theta uniform in [-0.9, 0.9] rad; the
 controller's k1, k2 each off by a uniform +-10 % from the plant's (eq. 26 with the estimated

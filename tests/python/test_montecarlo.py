@@ -69,5 +69,7 @@ def test_runs_on_a_cluster_given_by_address(fmu_dir, tmp_path):
     text = (tmp_path / "montecarlo.md").read_text()
     assert "law 1" in text and "settled" in text
     assert "chattering amplitude" in text and all("hf_tau1" in r for r in rows)
+    # 0.5 s runs are too short for the amplitude (measured from 1 s): the report says so
+    assert "tau1 n/a N.m; tau2 n/a N.m" in text and "nan /" not in text
     assert (tmp_path / "montecarlo_settling.png").stat().st_size > 1000
     assert (tmp_path / "montecarlo_success_map.png").stat().st_size > 1000
