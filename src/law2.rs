@@ -61,13 +61,11 @@ pub struct Params {
     pub v_in: f64,
     pub v_roll: f64,
     pub v_fine: f64,
-    /// After the roll, re-touch a tilt above this [rad]; ROLL -> ORIENT above eps_out [rad].
+    /// ORIENT -> ROLL below the tilt eps_fine [rad]; ROLL -> ORIENT above eps_out [rad].
     pub eps_fine: f64,
     pub eps_out: f64,
     /// MOVE -> ORIENT when the tilt across u exceeds the tilt along u by this [rad].
     pub across_out: f64,
-    /// Horizon of the drift prediction that triggers a touch-up [s].
-    pub t_pred: f64,
     /// Roll error regarded as done [rad].
     pub chi_done: f64,
     /// ORIENT -> MOVE below this alignment error [rad] and its rate [rad/s].
@@ -82,7 +80,7 @@ pub struct Params {
     /// Largest trim of u away from the move axis [rad], and its regularization [rad/s2].
     pub trim_max: f64,
     pub a_floor: f64,
-    /// ROLL -> HOLD below this tilt [rad] once the roll is done; HOLD -> ORIENT above hold_out
+    /// Once the roll is done, ROLL -> HOLD below this tilt [rad], else ORIENT; HOLD -> ORIENT above hold_out
     /// [rad] or a roll error above hold_chi_out [rad].
     pub hold_in: f64,
     pub hold_out: f64,
@@ -130,7 +128,6 @@ impl Default for Params {
             eps_fine: 0.014,
             eps_out: 0.035,
             across_out: 0.05,
-            t_pred: 0.7,
             chi_done: 0.003,
             al_in: 0.003,
             dal_in: 0.05,
@@ -139,7 +136,7 @@ impl Default for Params {
             obs_w: 60.0,
             trim_max: 0.1,
             a_floor: 2.0,
-            hold_in: 0.019,
+            hold_in: 0.03,
             hold_out: 0.05,
             hold_chi_out: 0.015,
             hold_kp_roll: 900.0,
@@ -335,15 +332,13 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             }
         }
         MODE_ROLL => {
-            // predicted tilt t_pred ahead (eps' = -w): re-touch early if it will leave eps_fine
-            let (gpy, gpz) = (ey - pr.t_pred * q, ez - pr.t_pred * r);
-            let gpred = (gpy * gpy + gpz * gpz).sqrt();
             let rolled = chi.abs() < pr.chi_done && p.abs() < pr.v_in;
             if rolled && gam < pr.hold_in {
                 n.mode = MODE_HOLD;
                 n.phase = 0.0;
                 n.dither = 0;
-            } else if gam > pr.eps_out || (gam.max(gpred) > pr.eps_fine && rolled) {
+            } else if gam > pr.eps_out || rolled {
+                // the tilt left the band during the roll, or is still above hold_in after it: touch up
                 n.mode = MODE_ORIENT;
                 n.fresh = 1;
             }

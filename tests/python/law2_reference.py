@@ -24,7 +24,7 @@ Modes (Internal.mode):
   MODE_ROLL   = 2 : (phase C) tau1 removes the roll error chi; tau2 damps (q, r) along
                     the sweeping u and, past a few mrad of tilt, pushes the tilt back
                     along it (L15b). Touch-up (back to ORIENT) on tilt > eps_out,
-                    or when the roll is done and the (predicted) tilt exceeds eps_fine.
+                    or when the roll is done and the tilt is still above hold_in.
 """
 import math
 
@@ -58,13 +58,12 @@ class Params:
         self.roll_tilt0 = 0.006   # rad: ... above this tilt ...
         self.roll_tilt_w = 0.006  # rad: ... reached over this much more
         self.eps_in = 0.004       # rad: tilt error below which ROLL may start
-        self.eps_fine = 0.014     # rad: after the roll is done, re-touch a tilt above this
+        self.eps_fine = 0.014     # rad: ORIENT -> ROLL below this tilt
         self.v_in = 0.008         # rad/s: roll rate below which the roll counts as done
         self.v_roll = 0.012       # rad/s: tilt rate below which ROLL may start (from MOVE)
         self.v_fine = 0.1         # rad/s: ... from ORIENT, with the tilt below eps_fine
         self.across_out = 0.05    # rad: MOVE -> ORIENT when the tilt across u exceeds that along u by this
         self.eps_out = 0.035      # rad: tilt error above which ROLL falls back to ORIENT
-        self.t_pred = 0.7         # s: horizon of the drift prediction that triggers a touch-up
         self.chi_done = 0.003     # rad: roll error regarded as done (with |p| < v_in)
         self.al_in = 0.003        # rad: alpha alignment error to leave ORIENT for MOVE
         self.dal_in = 0.05        # rad/s: alignment-error rate to leave ORIENT
@@ -76,7 +75,7 @@ class Params:
         self.a_floor = 2.0        # rad/s^2: regularizes the trim when the along-u demand is small
         self.plan = 1             # 1: choose alpha branch (mod pi) minimizing A+C time
         # final hold (HOLD), docs/law2.md (L16)-(L18)
-        self.hold_in = 0.019      # rad: ROLL -> HOLD below this tilt once the roll is done
+        self.hold_in = 0.03       # rad: ROLL -> HOLD below this tilt once the roll is done (else ORIENT)
         self.hold_out = 0.05      # rad: HOLD -> ORIENT above this tilt
         self.hold_chi_out = 0.015  # rad: ... or this roll error
         self.hold_kp_roll = 900.0  # 1/s^2: roll tracking
@@ -274,16 +273,12 @@ def step(P, st, inp, h):
             n.mode = MODE_ORIENT          # residual tilt is across u (or driven there): re-orient
             n.fresh = 1
     elif n.mode == MODE_ROLL:
-        # predicted tilt T_pred ahead (eps' = -w): re-touch early if it will leave eps_fine
-        gpy = ey - P.t_pred * q
-        gpz = ez - P.t_pred * r
-        gpred = math.sqrt(gpy * gpy + gpz * gpz)
         rolled = abs(chi) < P.chi_done and abs(p) < P.v_in
         if rolled and gam < P.hold_in:
             n.mode = MODE_HOLD
             n.phase = 0.0
             n.dither = 0
-        elif gam > P.eps_out or (max(gam, gpred) > P.eps_fine and rolled):
+        elif gam > P.eps_out or rolled:   # left the band, or still above hold_in after the roll
             n.mode = MODE_ORIENT
             n.fresh = 1
     else:
