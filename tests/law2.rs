@@ -91,13 +91,11 @@ fn chattering(x: &[f64], h: f64) -> f64 {
 fn the_dither_stays_smooth_while_the_sleeve_turns_u() {
     let pr = params();
     let h = 1e-3;
-    for z7 in [-1.5, 0.5, 1.5] {
+    let skip = (0.3 / h) as usize; // past the dither's start
+    // the 45 rad/s dither alone: 2 w / (2 pi) = 14.3 per second
+    for z7 in [-1.5, 0.0, 0.5, 1.5] {
         let r = run(&pr, 0.012, z7, h, 1.5);
-        let skip = (0.3 / h) as usize; // past the dither's start
         let rate = chattering(&r.tau1[skip..], h);
-        // the 45 rad/s dither alone: 2 w / (2 pi) = 14.3 per second
         assert!(rate < 20.0, "z7 = {z7}: {rate} sign changes of dtau1/dt per second");
-        let still = run(&pr, 0.012, 0.0, h, 1.5);
-        assert!(chattering(&still.tau1[skip..], h) < 20.0);
     }
 }
