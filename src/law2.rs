@@ -171,11 +171,13 @@ pub struct Internal {
     pub phase: f64,
     /// HOLD: 1 while the dither works (L18).
     pub dither: i32,
+    /// HOLD: the dither's amplitude envelope, 0..1 (L18); 0 outside HOLD.
+    pub envelope: f64,
 }
 
 impl Internal {
     pub fn new(alpha0: f64) -> Self {
-        Internal { mode: MODE_ORIENT, fresh: 1, alpha_hat: alpha0, dalpha_hat: 0.0, alpha_d: alpha0, dalpha_d: 0.0, tau1_prev: 0.0, phase: 0.0, dither: 0 }
+        Internal { mode: MODE_ORIENT, fresh: 1, alpha_hat: alpha0, dalpha_hat: 0.0, alpha_d: alpha0, dalpha_d: 0.0, tau1_prev: 0.0, phase: 0.0, dither: 0, envelope: 0.0 }
     }
 }
 
@@ -404,6 +406,9 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
         au = 0.25 * pr.k_hold * pr.k_hold * (ey * ca + ez * sa) - pr.k_hold * (q * ca + r * sa);
     }
 
+    if n.mode != MODE_HOLD {
+        n.envelope = 0.0; // a new HOLD starts its dither from zero
+    }
     // (L14), (L14b), (L15) tau1
     let (tau1, s1) = match n.mode {
         MODE_ORIENT => {
@@ -432,19 +437,21 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // turns u. v is across it; in the body, at the angle alpha + (1 + kappa) chi + pi/2.
             // The demand across v is slow against the dither.
             let (s0, c0) = (al + kap1 * chi).sin_cos();
-            let a_perp = pr.hold_kp_across * (-ey * s0 + ez * c0) - pr.hold_kd_across * (-q * s0 + r * c0);
+            let (p_perp, d_perp) = (pr.hold_kp_across * (-ey * s0 + ez * c0), pr.hold_kd_across * (-q * s0 + r * c0));
+            let a_perp = p_perp - d_perp;
             // (L18) in-phase dither: the roll follows chi_d = b sin(phase), which turns u by
             // (1 + kappa)-fold, |1 + kappa| b = 0.70 b (F2); tau2 adds A sin(phase) along u, whose mean
             // push across u is A 0.70 b / 2. A = 2 a_perp / (0.70 b_max), capped at dither_acc; the
-            // dither starts when |a_perp| exceeds dither_on and stops below dither_off (so a small
-            // residual is left alone and a started correction is finished); the roll amplitude b ramps
+            // dither starts when |a_perp| exceeds dither_on and stops when both its terms, the tilt
+            // across u and its rate, are below dither_off (so a small residual is left alone and a
+            // started correction is finished, not stopped where the two cancel on the way); b ramps
             // up with |A| to b_max: dither_roll, or less where 70 % of the roll budget (L8) cannot swing it.
             let b_max = pr.dither_roll.min(0.7 * a_rl / (pr.dither_w * pr.dither_w));
             let turn = kap1.abs() * b_max;
             let ramp = pr.dither_gate * pr.dither_acc;
             if a_perp.abs() > pr.dither_on {
                 n.dither = 1;
-            } else if a_perp.abs() < pr.dither_off {
+            } else if p_perp.abs().max(d_perp.abs()) < pr.dither_off {
                 n.dither = 0;
             }
             let (a_dith, share) = if n.dither == 1 && turn > 0.0 && ramp > 0.0 {
@@ -453,6 +460,11 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             } else {
                 (0.0, 0.0) // off, or no roll budget: nothing to push with
             };
+            // the amplitude follows that share by at most its full value per dither period, so
+            // the dither starts and stops smoothly, not with a step of chi_d and of the push
+            let slew = pr.dither_w * h / TAU;
+            let share = n.envelope + (share - n.envelope).clamp(-slew, slew);
+            n.envelope = share;
             let b = b_max * share;
             n.phase = (n.phase + pr.dither_w * h) % TAU;
             let (sp, cp) = n.phase.sin_cos();

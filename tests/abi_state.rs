@@ -308,14 +308,14 @@ fn crc32(data: &[u8]) -> u32 {
     !crc
 }
 
-/// The documented format: magic, version 2, payload length, CRC-32 of everything before it.
+/// The documented format: magic, version 3, payload length, CRC-32 of everything before it.
 #[test]
 fn serialized_format_matches_docs() {
     for fmu in both() {
         let i = fmu.instance(&format!("{}-format", fmu.model));
         let b = serialized(&i);
         assert_eq!(&b[..8], b"SHSMCFMU");
-        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 2);
+        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 3);
         let n = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
         assert_eq!(b.len(), 16 + n + 4);
         assert_eq!(u32::from_le_bytes(b[16 + n..].try_into().unwrap()), crc32(&b[..16 + n]));
@@ -337,7 +337,7 @@ fn serialized_format_matches_docs() {
     }
 }
 
-/// A buffer of another format version (here: 1, written by builds with another law 2 memory)
+/// A buffer of another format version (here: 1 and 2, written by builds with another law 2 memory)
 /// is refused even when its CRC is right, and the log names both versions; its payload is not
 /// guessed at.
 #[test]
@@ -346,7 +346,7 @@ fn states_of_another_format_version_are_rejected() {
         let i = fmu.instance(&format!("{}-version", fmu.model));
         i.init();
         let good = serialized(&i);
-        for version in [1u32, 3, u32::MAX] {
+        for version in [1u32, 2, 4, u32::MAX] {
             let mut b = good.clone();
             b[8..12].copy_from_slice(&version.to_le_bytes());
             let n = b.len() - 4;
@@ -356,7 +356,7 @@ fn states_of_another_format_version_are_rejected() {
             assert_rejected(&i, &b, &format!("format version {version}"));
             let logs = i.logs();
             assert!(
-                logs[k..].iter().any(|e| e.message.contains(&format!("format {version}")) && e.message.contains("reads 2")),
+                logs[k..].iter().any(|e| e.message.contains(&format!("format {version}")) && e.message.contains("reads 3")),
                 "{:?}",
                 &logs[k..]
             );

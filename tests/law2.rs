@@ -28,8 +28,9 @@ struct Run {
 /// Target: the origin. Start: rotated by `yaw` about the body z axis, at rest; the sleeve at
 /// alpha = 0, so u = body y and the error lies across u; the sleeve turning at `z7` relative to
 /// the shell (z7 + (2 k4 / k1) p is conserved, F4: u keeps turning at that rate while the roll is
-/// held). The law starts in HOLD, as after a roll.
-fn run(pr: &Params, yaw: f64, z7: f64, h: f64, t_end: f64) -> Run {
+/// held); `d` the disturbances d1..d3 of eq. (31), constant. The law starts in HOLD, as after a
+/// roll.
+fn run(pr: &Params, yaw: f64, z7: f64, d: [f64; 3], h: f64, t_end: f64) -> Run {
     let k = gains();
     let mut x = State::new([0.0, 0.0, yaw], [0.0; 3], z7, 0.0);
     let mut mem = Internal { mode: MODE_HOLD, fresh: 0, ..Internal::new(0.0) };
@@ -42,7 +43,7 @@ fn run(pr: &Params, yaw: f64, z7: f64, h: f64, t_end: f64) -> Run {
         r.held &= out.mode == MODE_HOLD;
         r.max_tau = (r.max_tau.0.max(out.tau1.abs()), r.max_tau.1.max(out.tau2.abs()));
         r.tau1.push(out.tau1);
-        let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0; 3] };
+        let u = Inputs { tau1: out.tau1, tau2: out.tau2, d };
         x = x.advance(&u, &k, h, x.substeps(&u, &k, h));
         r.max_roll = r.max_roll.max(x.euler[0].abs());
         if (i + 1) as f64 * h >= t_end - 1.0 {
@@ -61,7 +62,7 @@ fn params() -> Params {
 fn the_dither_brings_a_tilt_across_u_back_without_a_touch_up() {
     let pr = params();
     for h in [1e-3, 1e-2] {
-        let r = run(&pr, 0.012, 0.0, h, 6.0);
+        let r = run(&pr, 0.012, 0.0, [0.0; 3], h, 6.0);
         assert!(r.held, "h = {h}: left HOLD");
         assert!(r.final_error < 3e-3, "h = {h}: error {} over the last second", r.final_error);
         assert!(r.max_roll < 0.02, "h = {h}: the dither rolled {} rad", r.max_roll);
@@ -72,7 +73,7 @@ fn the_dither_brings_a_tilt_across_u_back_without_a_touch_up() {
 #[test]
 fn without_the_dither_the_tilt_across_u_stays() {
     let pr = Params { dither_acc: 0.0, ..params() };
-    let r = run(&pr, 0.012, 0.0, 1e-3, 6.0);
+    let r = run(&pr, 0.012, 0.0, [0.0; 3], 1e-3, 6.0);
     assert!(r.final_error > 0.011, "error {} although nothing pushes across u", r.final_error);
 }
 
@@ -94,7 +95,7 @@ fn the_dither_stays_smooth_while_the_sleeve_turns_u() {
     let skip = (0.3 / h) as usize; // past the dither's start
     // the 45 rad/s dither alone: 2 w / (2 pi) = 14.3 per second
     for z7 in [-1.5, 0.0, 0.5, 1.5] {
-        let r = run(&pr, 0.012, z7, h, 1.5);
+        let r = run(&pr, 0.012, z7, [0.0; 3], h, 1.5);
         let rate = chattering(&r.tau1[skip..], h);
         assert!(rate < 20.0, "z7 = {z7}: {rate} sign changes of dtau1/dt per second");
     }

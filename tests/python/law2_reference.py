@@ -107,13 +107,14 @@ class Internal:
         self.tau1_prev = 0.0       # float: tau1 applied over the last step
         self.phase = 0.0           # float: HOLD's dither phase
         self.dither = 0            # int: HOLD, 1 while the dither works
+        self.envelope = 0.0        # float: HOLD, the dither's amplitude envelope 0..1; 0 outside HOLD
 
     def copy(self):
         n = Internal()
         n.mode = self.mode; n.fresh = self.fresh
         n.alpha_hat = self.alpha_hat; n.dalpha_hat = self.dalpha_hat
         n.alpha_d = self.alpha_d; n.dalpha_d = self.dalpha_d; n.tau1_prev = self.tau1_prev
-        n.phase = self.phase; n.dither = self.dither
+        n.phase = self.phase; n.dither = self.dither; n.envelope = self.envelope
         return n
 
 
@@ -334,6 +335,8 @@ def step(P, st, inp, h):
         # (L16) along u: w' = k_p eps - k_hold w, critically damped (k_p = k_hold^2 / 4)
         Au = 0.25 * P.k_hold * P.k_hold * (ey * ca + ez * sa) - P.k_hold * (q * ca + r * sa)
 
+    if n.mode != MODE_HOLD:
+        n.envelope = 0.0                            # a new HOLD starts its dither from zero
     # ---- (L14)/(L15) tau1 --------------------------------------------------------
     if n.mode == MODE_ORIENT:
         # e_a = alpha - alpha_d,  alpha_d' = -p + nu:  e_a'' = (2 k1 - 2 k4) tau1 (+ 2 w1)
@@ -361,21 +364,27 @@ def step(P, st, inp, h):
         # free of the dither's swing and without lag. v across it: body angle alpha + kap1 chi + pi/2
         e_a = ah - n.alpha_d
         s0 = math.sin(al + kap1 * chi); c0 = math.cos(al + kap1 * chi)
-        a_perp = P.hold_kp_across * (-ey * s0 + ez * c0) - P.hold_kd_across * (-q * s0 + r * c0)
+        p_perp = P.hold_kp_across * (-ey * s0 + ez * c0)
+        d_perp = P.hold_kd_across * (-q * s0 + r * c0)
+        a_perp = p_perp - d_perp
         # (L18) in-phase dither: roll chi_d = b sin(phase) turns u by 0.70 b sin(phase) (F2);
         # tau2 adds A sin(phase): mean push across u A 0.70 b / 2
         b_max = min(P.dither_roll, 0.7 * A_r / (P.dither_w * P.dither_w))  # within the roll budget
         turn = abs(kap1) * b_max
         ramp = P.dither_gate * P.dither_acc
-        if abs(a_perp) > P.dither_on:       # hysteresis: start above dither_on, stop below dither_off
-            n.dither = 1
-        elif abs(a_perp) < P.dither_off:
+        if abs(a_perp) > P.dither_on:       # hysteresis: start above dither_on, stop when the tilt
+            n.dither = 1                    # across u and its rate are both below dither_off
+        elif max(abs(p_perp), abs(d_perp)) < P.dither_off:
             n.dither = 0
         if n.dither == 1 and turn > 0.0 and ramp > 0.0:
             a_dith = clamp(2.0 * a_perp / turn, -P.dither_acc, P.dither_acc)
             share = clamp((abs(a_dith) - 2.0 * P.dither_off / turn) / ramp, 0.0, 1.0)
         else:
             a_dith, share = 0.0, 0.0       # off, or no roll budget: nothing to push with
+        # the amplitude follows that share by at most its full value per dither period
+        slew = P.dither_w * h / TWO_PI
+        share = n.envelope + clamp(share - n.envelope, -slew, slew)
+        n.envelope = share
         b = b_max * share
         n.phase = math.fmod(n.phase + P.dither_w * h, TWO_PI)
         sp = math.sin(n.phase); cp = math.cos(n.phase)
