@@ -76,19 +76,22 @@ def chatter(t, x):
     return chattering_rate(t, x, floor=1e-9 * max(1.0, float(np.max(np.abs(x)))))
 
 
+def disturbance_signal(case, d_scale=1.0):
+    """d(t) = (d1, d2, d3) of eq. (31): d_i = s D_i sin(2 pi f_i t + phase_i); a case sampled with
+    f_i = 0 has constant biases s D_i sin(phase_i)."""
+    D = [d_scale * b for b in D_BOUNDS]
+    f = [case[f"d{j + 1}_freq"] for j in range(3)]
+    ph = [case[f"d{j + 1}_phase"] for j in range(3)]
+    return lambda t: [D[j] * math.sin(2 * math.pi * f[j] * t + ph[j]) for j in range(3)]
+
+
 def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0):
     import cosim  # shipped to the workers with upload_file
     from metrics import high_frequency_rms
 
     plant = _materialize(plant_bytes, ".SphericalRobot.fmu")
     ctrl = _materialize(ctrl_bytes, ".HsmcController.fmu")
-    D = [d_scale * b for b in D_BOUNDS]
-    f = [case[f"d{j + 1}_freq"] for j in range(3)]
-    ph = [case[f"d{j + 1}_phase"] for j in range(3)]
-
-    def disturbance(t):
-        return [D[j] * math.sin(2 * math.pi * f[j] * t + ph[j]) for j in range(3)]
-
+    disturbance = disturbance_signal(case, d_scale)
     out = dict(case)
     try:
         r = cosim.closed_loop(
@@ -155,11 +158,14 @@ def main(argv=None):
                     help="law 2's k4 off by up to this fraction (uniform), like k1, k2 (default 0: exact)")
     ap.add_argument("--disturbance-scale", type=float, default=1.0,
                     help="amplitudes as a fraction of the paper's bounds (1 = D1, D2, D3 of Section 6; 0 = none)")
-    ap.add_argument("--freq-min", type=float, default=0.1, help="lowest disturbance frequency [Hz] (default 0.1)")
+    ap.add_argument("--freq-min", type=float, default=0.1,
+                    help="lowest disturbance frequency [Hz] (default 0.1; 0 with --freq-max 0: constant biases)")
     ap.add_argument("--freq-max", type=float, default=2.0, help="highest disturbance frequency [Hz] (default 2)")
     ap.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster workers")
     a = ap.parse_args(argv)
+    if not 0 <= a.freq_min <= a.freq_max:
+        raise SystemExit("montecarlo: need 0 <= --freq-min <= --freq-max")
 
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -176,8 +182,6 @@ def main(argv=None):
         plant_bytes = (a.fmu_dir / "SphericalRobot.fmu").read_bytes()
         ctrl_bytes = (a.fmu_dir / "HsmcController.fmu").read_bytes()
         pb, cb = client.scatter([plant_bytes, ctrl_bytes], broadcast=True)
-        if not 0 < a.freq_min <= a.freq_max:
-            raise SystemExit("montecarlo: need 0 < --freq-min <= --freq-max")
         cases = sample_cases(a.runs, a.seed, (a.freq_min, a.freq_max))
         t0 = time.time()
         futures = [client.submit(run_case, c, pb, cb, a.law, a.tau1_max, a.tau2_max, a.stop_time, a.step,
@@ -229,6 +233,8 @@ def write_outputs(a, results, wall):
     ok = settle <= DEADLINE
     nan = sum(not r["finite"] for r in results)
     errors = sum(bool(r["error"]) for r in results)
+    band = (f"f_i uniform in [{a.freq_min:g}, {a.freq_max:g}] Hz" if a.freq_max > 0
+            else "f_i = 0: constant biases s D_i sin(phase_i)")
     peak1 = np.nanmax([r["peak_tau1"] for r in results])
     peak2 = np.nanmax([r["peak_tau2"] for r in results])
     ch1 = np.array([r["chatter_tau1"] for r in results], dtype=float)
@@ -293,8 +299,8 @@ bounds; wall time {wall:.0f} s.
 Sampled: start and target phi, psi uniform in [-pi, pi], theta uniform in [-0.9, 0.9] rad; the
 controller's k1, k2 each off by a uniform +-10 % from the plant's (eq. 26 with the estimated
 inertias), law 2's k4 by up to +-{100 * a.k4_error:g} %; disturbances d_i(t) = s D_i sin(2 pi f_i t + phase_i) with the paper's bounds D = (0.2, 0.1,
-0.3) rad/s2 (Section 6) scaled by s = {a.disturbance_scale:g}, f_i uniform in [{a.freq_min:g}, {a.freq_max:g}] Hz, random phases.
-{by_frequency(results, ok) if a.disturbance_scale > 0 else ""}
+0.3) rad/s2 (Section 6) scaled by s = {a.disturbance_scale:g}, {band}, random phases.
+{by_frequency(results, ok) if a.disturbance_scale > 0 and a.freq_max > 0 else ""}
 
 ![settling time](montecarlo_settling.png)
 

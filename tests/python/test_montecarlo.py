@@ -32,6 +32,26 @@ def test_frequency_band_is_respected_and_the_default_band_unchanged():
     assert [c["phi0"] for c in fast] == [c["phi0"] for c in default]
 
 
+def test_a_zero_band_gives_constant_biases_within_the_bounds():
+    bias = montecarlo.sample_cases(20, 6, (0.0, 0.0))
+    for c in bias:
+        d = montecarlo.disturbance_signal(c)
+        assert d(0.0) == d(3.7) == d(9.9)
+        assert all(abs(x) <= b for x, b in zip(d(0.0), montecarlo.D_BOUNDS))
+    assert any(abs(montecarlo.disturbance_signal(c)(0.0)[2]) > 0.15 for c in bias)
+    # the default band moves: a sinusoid, half the bounds at 0.5 scale
+    c = montecarlo.sample_cases(1, 6)[0]
+    d = montecarlo.disturbance_signal(c, 0.5)
+    assert d(0.0) != d(0.3)
+    assert max(abs(d(t / 100)[2]) for t in range(1000)) == pytest.approx(0.15, rel=1e-3)
+
+
+def test_a_bad_band_is_refused_before_any_cluster_starts():
+    for band in (["--freq-min", "-0.1"], ["--freq-min", "1", "--freq-max", "0.5"]):
+        with pytest.raises(SystemExit, match="freq-min"):
+            montecarlo.main(["--fmu-dir", "nowhere", "--out", "nowhere", "--scheduler", "tcp://192.0.2.1:1"] + band)
+
+
 def test_success_is_broken_down_by_the_disturbance_frequencies():
     import numpy as np
     results = [dict(d1_freq=f1, d2_freq=1.9, d3_freq=f3) for f1, f3 in ((0.2, 1.8), (0.25, 1.8), (0.7, 0.4), (1.2, 1.8))]

@@ -28,7 +28,8 @@ pub struct Options {
     /// Law 2's k4 off by up to this fraction (uniform), like k1 and k2 (0: exact).
     #[arg(long, default_value_t = 0.0)]
     k4_error: f64,
-    /// Lowest disturbance frequency [Hz] (each d_i's frequency is uniform in the band).
+    /// Lowest disturbance frequency [Hz] (each d_i's frequency is uniform in the band; 0 with
+    /// --freq-max 0: constant biases d_i = s D_i sin(phase_i)).
     #[arg(long, default_value_t = 0.1)]
     freq_min: f64,
     /// Highest disturbance frequency [Hz].
