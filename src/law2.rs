@@ -145,7 +145,7 @@ impl Default for Params {
             hold_kd_across: 4.0,
             dither_roll: 0.006,
             dither_w: 45.0,
-            dither_acc: 6.0,
+            dither_acc: 10.0,
             dither_gate: 0.3,
             dither_on: 0.012,
             dither_off: 0.002,

@@ -2,7 +2,7 @@
 //! no torque can push directly (F1), is brought back by the in-phase roll/tau2 dither alone,
 //! without leaving HOLD for a touch-up roll; with the dither switched off it stays; and while the
 //! sleeve drifts (u turning), the dither stays a smooth oscillation instead of switching at the
-//! sample rate.
+//! sample rate; and it holds a constant disturbance across u.
 
 use spherical_hsmc::hsmc::Measurement;
 use spherical_hsmc::law2::{self, Internal, Params, MODE_HOLD};
@@ -75,6 +75,24 @@ fn without_the_dither_the_tilt_across_u_stays() {
     let pr = Params { dither_acc: 0.0, ..params() };
     let r = run(&pr, 0.012, 0.0, [0.0; 3], 1e-3, 6.0);
     assert!(r.final_error > 0.011, "error {} although nothing pushes across u", r.final_error);
+}
+
+/// A constant psi'' disturbance (d3 of eq. (31); at this target it turns about the body z axis,
+/// across u = body y) is held inside the 0.02 rad band by the dither alone (L18). The dither's
+/// cap of 10 rad/s2 does it; the cap of 6 rad/s2 used before lets the same disturbance carry the
+/// tilt out of HOLD.
+#[test]
+fn the_dither_holds_a_constant_disturbance_across_u() {
+    let d = [0.0, 0.0, 0.024];
+    for h in [1e-3, 1e-2] {
+        let r = run(&params(), 0.0, 0.0, d, h, 8.0);
+        assert!(r.held, "h = {h}: left HOLD");
+        assert!(r.final_error < 0.01, "h = {h}: error {} over the last second", r.final_error);
+        assert!(r.max_roll < 0.02, "h = {h}: the dither rolled {} rad", r.max_roll);
+    }
+    let weak = Params { dither_acc: 6.0, ..params() };
+    let r = run(&weak, 0.0, 0.0, d, 1e-3, 8.0);
+    assert!(!r.held && r.final_error > 0.02, "the old cap held it too: error {}", r.final_error);
 }
 
 /// Sign changes of the step-to-step change of `x` per second.

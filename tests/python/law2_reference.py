@@ -84,7 +84,7 @@ class Params:
         self.hold_kd_across = 4.0  # 1/s
         self.dither_roll = 0.006   # rad: dither roll amplitude
         self.dither_w = 45.0       # rad/s: dither angular frequency
-        self.dither_acc = 6.0      # rad/s^2: largest dither part of k2 tau2
+        self.dither_acc = 10.0     # rad/s^2: largest dither part of k2 tau2
         self.dither_gate = 0.3     # share of dither_acc above which the roll amplitude is full
         self.dither_on = 0.012     # rad/s^2: the dither starts above this across-u demand
         self.dither_off = 0.002    # rad/s^2: ... and stops below this one
