@@ -52,6 +52,24 @@ def test_a_bad_band_is_refused_before_any_cluster_starts():
             montecarlo.main(["--fmu-dir", "nowhere", "--out", "nowhere", "--scheduler", "tcp://192.0.2.1:1"] + band)
 
 
+def test_the_report_names_the_disturbance_class(tmp_path):
+    import argparse
+    for band, expect, table in (((0.0, 0.0), "f_i = 0: constant biases", False),
+                                ((0.1, 2.0), "f_i uniform in [0.1, 2] Hz", True)):
+        results = []
+        for i, c in enumerate(montecarlo.sample_cases(6, 2, band)):
+            settle = 2.0 + i if i % 2 else math.inf
+            results.append(dict(c, finite=True, settle=settle, settle_2pct=settle, final_err=0.0, peak_tau1=1.0,
+                                peak_tau2=1.0, chatter_tau1=1.0, chatter_tau2=1.0, hf_tau1=0.1, hf_tau2=0.1,
+                                max_abs_theta=0.5, error=""))
+        a = argparse.Namespace(out=tmp_path, law=2, runs=6, seed=2, step=1e-3, stop_time=10.0, tau1_max=5.0,
+                               tau2_max=10.0, disturbance_scale=1.0, k4_error=0.0, freq_min=band[0], freq_max=band[1])
+        montecarlo.write_outputs(a, results, 1.0)
+        text = (tmp_path / "montecarlo.md").read_text()
+        assert expect in text and "**50.0 %**" in text
+        assert ("each d_i's own frequency" in text) == table
+
+
 def test_success_is_broken_down_by_the_disturbance_frequencies():
     import numpy as np
     results = [dict(d1_freq=f1, d2_freq=1.9, d3_freq=f3) for f1, f3 in ((0.2, 1.8), (0.25, 1.8), (0.7, 0.4), (1.2, 1.8))]
