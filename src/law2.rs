@@ -100,6 +100,9 @@ pub struct Params {
     pub dither_gate: f64,
     pub dither_on: f64,
     pub dither_off: f64,
+    /// The longest communication step [s] the gains are made for (L19); above it they are
+    /// stretched in time by h_design / h.
+    pub h_design: f64,
 }
 
 impl Default for Params {
@@ -149,6 +152,7 @@ impl Default for Params {
             dither_gate: 0.3,
             dither_on: 0.012,
             dither_off: 0.002,
+            h_design: 0.01,
         }
     }
 }
@@ -240,10 +244,54 @@ fn rot_zyx(phi: f64, th: f64, psi: f64) -> [f64; 9] {
     ]
 }
 
+impl Params {
+    /// Whether a step of `h` is longer than h_design (L19), beyond the rounding of a master that
+    /// computes h as a difference of times.
+    pub fn stretches(&self, h: f64) -> bool {
+        h > self.h_design * (1.0 + 1e-9)
+    }
+
+    /// (L19) The parameters used for a step of `h`: themselves up to h_design; above it, every
+    /// rate gain and bandwidth is scaled by f = h_design / h and every stiffness by f^2, so that
+    /// gain times step stays what it is at h_design (a sampled-data loop with c h near 1 rings or
+    /// switches at the sample rate). The dither keeps its samples per period and its along-u
+    /// swing (w and dither_acc scale together). Budgets, thresholds and the slow across-u gains
+    /// are physical or already slow and stay.
+    pub fn at_step(&self, h: f64) -> Params {
+        if !self.stretches(h) {
+            return *self;
+        }
+        let f = self.h_design / h;
+        Params {
+            c_t: self.c_t * f,
+            c_a: self.c_a * f,
+            c_r: self.c_r * f,
+            c_m: self.c_m * f,
+            k_s: self.k_s * f,
+            k_hold: self.k_hold * f,
+            roll_kp: self.roll_kp * f * f,
+            rate_w: self.rate_w * f,
+            obs_w: self.obs_w * f,
+            hold_kp_roll: self.hold_kp_roll * f * f,
+            hold_kd_roll: self.hold_kd_roll * f,
+            dither_w: self.dither_w * f,
+            dither_acc: self.dither_acc * f * f,
+            ..*self
+        }
+    }
+}
+
 /// One evaluation at a communication point, for the measurement `x` and the reference attitude
 /// [phi_ref, theta_ref, psi_ref]; `h` is the time since the previous point. Returns the torques to
 /// hold until the next point and the law's new memory.
 pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h: f64) -> (Output, Internal) {
+    let stretched;
+    let pr = if pr.stretches(h) {
+        stretched = pr.at_step(h);
+        &stretched
+    } else {
+        pr
+    };
     let mut n = *st;
     let (p, q, r, al) = (x.p, x.q, x.r, x.alpha);
 

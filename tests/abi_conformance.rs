@@ -771,6 +771,29 @@ fn invalid_step_sizes_are_refused() {
     }
 }
 
+/// Law 2 is made for steps up to 10 ms (docs/law2.md (L19)): a longer step is computed with
+/// stretched gains, and the log says so once per instance, as a warning under its name.
+#[test]
+fn law2_logs_once_that_a_step_is_longer_than_it_is_made_for() {
+    let c = controller();
+    for (h, warnings) in [(0.01, 0), (0.02, 1)] {
+        let i = c.instance(&format!("law2-h{h}"));
+        assert_eq!(i.set_integer(&[c.vr("law")], &[2]), OK);
+        i.init();
+        let mut t = 0.0;
+        for _ in 0..3 {
+            assert_eq!(i.do_step(t, h), OK);
+            t += h;
+        }
+        let logged: Vec<_> = i.logs().into_iter().filter(|e| e.status == WARNING).collect();
+        assert_eq!(logged.len(), warnings, "h = {h}: {logged:?}");
+        for e in &logged {
+            assert!(e.instance == format!("law2-h{h}") && e.message.contains("law 2") && e.message.contains("0.02"), "{e:?}");
+        }
+        assert!(i.reals(&c.real_outputs()).iter().all(|x| x.is_finite()));
+    }
+}
+
 /// A step of 1e6 s: either fmi2OK with finite outputs or fmi2Discard, never NaN after fmi2OK.
 #[test]
 fn huge_steps_are_computed_or_discarded() {

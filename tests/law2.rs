@@ -118,3 +118,47 @@ fn the_dither_stays_smooth_while_the_sleeve_turns_u() {
         assert!(rate < 20.0, "z7 = {z7}: {rate} sign changes of dtau1/dt per second");
     }
 }
+
+/// The paper's scenario (start (pi/2, pi/4, pi/4) at rest, target (pi/6, pi/3, pi/2)) at a
+/// communication step of `h`, with the torque limits `lim`: the largest angle error over the last
+/// second and the sign changes of dtau1/dt per second.
+fn paper_run(pr: &Params, h: f64, t_end: f64) -> (f64, f64) {
+    use std::f64::consts::PI;
+    let k = gains();
+    let target = [PI / 6.0, PI / 3.0, PI / 2.0];
+    let mut x = State::new([PI / 2.0, PI / 4.0, PI / 4.0], [0.0; 3], 0.0, 0.0);
+    let mut mem = Internal::new(0.0);
+    let n = (t_end / h).round() as usize;
+    let (mut err, mut tau1) = (0.0f64, Vec::with_capacity(n));
+    for i in 0..n {
+        let m = Measurement { phi: x.euler[0], theta: x.euler[1], psi: x.euler[2], p: x.omega[0], q: x.omega[1], r: x.omega[2], alpha: x.alpha };
+        let (out, next) = law2::step(pr, &mem, &m, &target, h);
+        mem = next;
+        tau1.push(out.tau1);
+        let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0; 3] };
+        x = x.advance(&u, &k, h, x.substeps(&u, &k, h));
+        if (i + 1) as f64 * h >= t_end - 1.0 {
+            err = (0..3).fold(err, |a, j| a.max((x.euler[j] - target[j]).abs()));
+        }
+    }
+    (err, chattering(&tau1, h))
+}
+
+/// (L19) Above the 10 ms the gains are made for, the law stretches them in time (gain times step
+/// stays as at 10 ms). At 20 ms without a torque limit it then still reaches the paper's target,
+/// smoothly; with the 10 ms gains it switches at the sample rate and does not get there.
+#[test]
+fn above_ten_ms_the_stretched_gains_still_reach_the_target_smoothly() {
+    let unlimited = Params { tau1_max: 1e9, tau2_max: 1e9, ..params() };
+    for h in [0.015, 0.02] {
+        let (err, rate) = paper_run(&unlimited, h, 4.0);
+        assert!(err < 0.01, "h = {h}: error {err} over the last second");
+        assert!(rate < 5.0, "h = {h}: {rate} sign changes of dtau1/dt per second");
+    }
+    let (err, rate) = paper_run(&Params { h_design: f64::INFINITY, ..unlimited }, 0.02, 4.0);
+    assert!(err > 0.1 && rate > 20.0, "the 10 ms gains at 20 ms: error {err}, {rate} sign changes per second");
+    // At and below h_design nothing changes.
+    assert_eq!(params().at_step(0.01), params());
+    assert_eq!(params().at_step(0.01 + 1e-15), params()); // a master's rounding of h
+    assert_eq!(params().at_step(1e-3), params());
+}

@@ -33,6 +33,9 @@ pub struct HsmcController {
     /// Both laws' parameter sets, derived from the variables when a parameter changes.
     #[serde(skip)]
     derived: Option<(Params, law2::Params)>,
+    /// Law 2 has run a step longer than it is made for, and the log has said so (once).
+    #[serde(skip)]
+    coarse_step_logged: bool,
 }
 
 /// The paper law's parameters from the variable store.
@@ -145,7 +148,15 @@ impl Model for HsmcController {
     const DESCRIPTION: &'static ModelDescription = &md::DESCRIPTION;
 
     fn new() -> Self {
-        HsmcController { singular: false, saturated: false, law2: None, law2_next: None, h_prev: FIRST_STEP, derived: None }
+        HsmcController {
+            singular: false,
+            saturated: false,
+            law2: None,
+            law2_next: None,
+            h_prev: FIRST_STEP,
+            derived: None,
+            coarse_step_logged: false,
+        }
     }
 
     fn parameters_changed(&mut self, v: &Values) {
@@ -173,10 +184,19 @@ impl Model for HsmcController {
         Ok(())
     }
 
-    fn do_step(&mut self, v: &mut Values, _time: f64, h: f64, _log: &Logger) -> ModelResult {
+    fn do_step(&mut self, v: &mut Values, _time: f64, h: f64, log: &Logger) -> ModelResult {
         // The layer has evaluated the law at this point's inputs (outputs are fresh before a step).
         if v[vr::law] == 2 {
             self.law2 = self.law2_next;
+            let law2 = self.derived(v).1;
+            if law2.stretches(h) && !self.coarse_step_logged {
+                let h_design = law2.h_design;
+                self.coarse_step_logged = true;
+                log.warning(format_args!(
+                    "law 2 is made for communication steps up to {h_design} s; at {h} s its gains are stretched by {:.3} (docs/law2.md (L19)): it stays smooth, but rejects disturbances less well",
+                    h_design / h
+                ));
+            }
         }
         self.h_prev = h;
         Ok(())

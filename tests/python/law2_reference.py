@@ -88,10 +88,24 @@ class Params:
         self.dither_gate = 0.3     # share of dither_acc above which the roll amplitude is full
         self.dither_on = 0.012     # rad/s^2: the dither starts above this across-u demand
         self.dither_off = 0.002    # rad/s^2: ... and stops below this one
+        self.h_design = 0.01       # s: longest step the gains are made for (L19)
         for k, v in kw.items():
             if not hasattr(self, k):
                 raise KeyError(k)
             setattr(self, k, v)
+
+    def at_step(self, h):
+        """(L19) Above h_design, rate gains and bandwidths scale by f = h_design / h, stiffnesses
+        by f^2 (the dither's w and dither_acc with them); budgets and thresholds stay."""
+        if not h > self.h_design * (1.0 + 1e-9):   # beyond a master's rounding of h
+            return self
+        f = self.h_design / h
+        q = Params(**vars(self))
+        for k in ("c_t", "c_a", "c_r", "c_m", "k_s", "k_hold", "rate_w", "obs_w", "hold_kd_roll", "dither_w"):
+            setattr(q, k, getattr(self, k) * f)
+        for k in ("roll_kp", "hold_kp_roll", "dither_acc"):
+            setattr(q, k, getattr(self, k) * f * f)
+        return q
 
 
 class Internal:
@@ -170,6 +184,7 @@ def step(P, st, inp, h):
     """One communication step. inp: dict phi, theta, psi, p, q, r, alpha,
     phi_ref, theta_ref, psi_ref. Returns tau1, tau2 (held over [t, t+h)),
     the new internal state and diagnostics."""
+    P = P.at_step(h)
     n = st.copy()
     p = inp["p"]; q = inp["q"]; r = inp["r"]; al = inp["alpha"]
 

@@ -32,7 +32,8 @@ def reference_loop(stop, h, tau1_max, tau2_max, dist=None):
     for i in range(n + 1):
         inp = dict(phi=z[0], theta=z[1], psi=z[2], p=z[3], q=z[4], r=z[5], alpha=z[7],
                    phi_ref=ind.TARGET[0], theta_ref=ind.TARGET[1], psi_ref=ind.TARGET[2])
-        tau1, tau2, st, diag = ref.step(P, st, inp, h)
+        # the FMU's first evaluation, before the master's first step, assumes 1 ms (FIRST_STEP)
+        tau1, tau2, st, diag = ref.step(P, st, inp, h if i > 0 else 1e-3)
         out[i] = [i * h, z[0], z[1], z[2], tau1, tau2]
         modes.append(diag["mode"])
         if i == n:
@@ -44,10 +45,10 @@ def reference_loop(stop, h, tau1_max, tau2_max, dist=None):
 
 
 # The last case ends in HOLD with the dither working against a disturbance (L16)-(L18).
-@pytest.mark.parametrize("limits, stop, scale", [((5.0, 10.0), 1.5, 0.0), ((1e9, 1e9), 1.5, 0.0),
-                                                 ((5.0, 10.0), 4.0, 0.3)])
-def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits, stop, scale):
-    h = 1e-3
+# The last case runs at 20 ms, where the law stretches its gains (L19).
+@pytest.mark.parametrize("limits, stop, scale, h", [((5.0, 10.0), 1.5, 0.0, 1e-3), ((1e9, 1e9), 1.5, 0.0, 1e-3),
+                                                    ((5.0, 10.0), 4.0, 0.3, 1e-3), ((1e9, 1e9), 3.0, 0.0, 2e-2)])
+def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits, stop, scale, h):
     want, modes = reference_loop(stop, h, *limits, dist=disturbance(scale))
     got = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=h, disturbance=disturbance(scale),
                             controller_start={"law": 2, "tau1_max": limits[0], "tau2_max": limits[1]})
@@ -60,7 +61,7 @@ def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits
         assert np.max(np.abs(got[n] - want[:, 4 + i])) < 1e-6 * max(1.0, np.max(np.abs(want[:, 4 + i]))), n
 
 
-@pytest.mark.parametrize("h", [1e-3, 1e-2])
+@pytest.mark.parametrize("h", [1e-3, 1e-2, 2e-2])
 @pytest.mark.parametrize("limits, stop, tol", [((1e9, 1e9), 3.0, 0.01), ((5.0, 10.0), 8.0, 0.005)])
 def test_law2_reaches_the_paper_target(plant_fmu, controller_fmu, limits, stop, tol, h):
     """What the printed law cannot do: all three angles at the target (over the last 0.5 s of the
