@@ -285,13 +285,15 @@ impl Params {
 /// [phi_ref, theta_ref, psi_ref]; `h` is the time since the previous point. Returns the torques to
 /// hold until the next point and the law's new memory.
 pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h: f64) -> (Output, Internal) {
-    let stretched;
-    let pr = if pr.stretches(h) {
-        stretched = pr.at_step(h);
-        &stretched
+    if pr.stretches(h) {
+        evaluate(&pr.at_step(h), st, x, reference, h)
     } else {
-        pr
-    };
+        evaluate(pr, st, x, reference, h)
+    }
+}
+
+/// [`step`] with the parameters for this h.
+fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h: f64) -> (Output, Internal) {
     let mut n = *st;
     let (p, q, r, al) = (x.p, x.q, x.r, x.alpha);
 
