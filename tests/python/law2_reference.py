@@ -109,7 +109,7 @@ class Params:
 
 
 class Internal:
-    """Fixed internal state: 6 floats, 3 ints."""
+    """Fixed internal state: 7 floats, 3 ints."""
 
     def __init__(self, alpha0=0.0):
         self.mode = MODE_ORIENT    # int
