@@ -157,7 +157,7 @@ impl Default for Params {
     }
 }
 
-/// The law's whole memory: 3 integers, 6 floats.
+/// The law's whole memory: 3 integers, 7 floats.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Internal {
     pub mode: i32,
