@@ -1,6 +1,6 @@
 //! Law 2: a sequenced, smooth sliding-mode attitude law that brings all three angles to their
 //! targets, where eqs. (50), (57) only drive S = C s2 + s3 to zero. Derivation, numbered
-//! equations (L1)-(L18) and measured performance: docs/law2.md. Tags below name those equations.
+//! equations (L1)-(L19) and measured performance: docs/law2.md. Tags below name those equations.
 //!
 //! The error is split, in the body frame, into a tilt (rotation by gamma about an axis n in the
 //! body y-z plane) followed by a roll chi about the body x axis: R_ref = R Rot(n, gamma) Rx(chi).
@@ -175,7 +175,7 @@ pub struct Internal {
     pub phase: f64,
     /// HOLD: 1 while the dither works (L18).
     pub dither: i32,
-    /// HOLD: the dither's amplitude envelope, 0..1 (L18); 0 outside HOLD.
+    /// HOLD: the dither's amplitude envelope, 0..1 (L18); set to 0 as HOLD starts.
     pub envelope: f64,
 }
 
@@ -389,6 +389,7 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
                 n.mode = MODE_HOLD;
                 n.phase = 0.0;
                 n.dither = 0;
+                n.envelope = 0.0; // the dither starts from zero
             } else if gam > pr.eps_out || rolled {
                 // the tilt left the band during the roll, or is still above hold_in after it: touch up
                 n.mode = MODE_ORIENT;
@@ -456,9 +457,6 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
         au = 0.25 * pr.k_hold * pr.k_hold * (ey * ca + ez * sa) - pr.k_hold * (q * ca + r * sa);
     }
 
-    if n.mode != MODE_HOLD {
-        n.envelope = 0.0; // a new HOLD starts its dither from zero
-    }
     // (L14), (L14b), (L15) tau1
     let (tau1, s1) = match n.mode {
         MODE_ORIENT => {

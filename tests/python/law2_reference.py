@@ -121,7 +121,7 @@ class Internal:
         self.tau1_prev = 0.0       # float: tau1 applied over the last step
         self.phase = 0.0           # float: HOLD's dither phase
         self.dither = 0            # int: HOLD, 1 while the dither works
-        self.envelope = 0.0        # float: HOLD, the dither's amplitude envelope 0..1; 0 outside HOLD
+        self.envelope = 0.0        # float: HOLD, the dither's amplitude envelope 0..1; 0 as HOLD starts
 
     def copy(self):
         n = Internal()
@@ -294,6 +294,7 @@ def step(P, st, inp, h):
             n.mode = MODE_HOLD
             n.phase = 0.0
             n.dither = 0
+            n.envelope = 0.0              # the dither starts from zero
         elif gam > P.eps_out or rolled:   # left the band, or still above hold_in after the roll
             n.mode = MODE_ORIENT
             n.fresh = 1
@@ -350,8 +351,6 @@ def step(P, st, inp, h):
         # (L16) along u: w' = k_p eps - k_hold w, critically damped (k_p = k_hold^2 / 4)
         Au = 0.25 * P.k_hold * P.k_hold * (ey * ca + ez * sa) - P.k_hold * (q * ca + r * sa)
 
-    if n.mode != MODE_HOLD:
-        n.envelope = 0.0                            # a new HOLD starts its dither from zero
     # ---- (L14)/(L15) tau1 --------------------------------------------------------
     if n.mode == MODE_ORIENT:
         # e_a = alpha - alpha_d,  alpha_d' = -p + nu:  e_a'' = (2 k1 - 2 k4) tau1 (+ 2 w1)
