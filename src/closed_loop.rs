@@ -29,6 +29,12 @@ impl Sample {
     }
 }
 
+/// What the controller measures of the plant's state: its Euler angles, body rates and sleeve
+/// angle.
+pub fn measure(x: &State) -> Measurement {
+    Measurement { phi: x.euler[0], theta: x.euler[1], psi: x.euler[2], p: x.omega[0], q: x.omega[1], r: x.omega[2], alpha: x.alpha }
+}
+
 /// A closed-loop scenario.
 #[derive(Debug, Clone)]
 pub struct Scenario {
@@ -75,7 +81,7 @@ impl Scenario {
         let mut c = self.controller.clone();
         let mut ctrl = HsmcController::new();
         let sense = |c: &mut Values, x: &State| {
-            let m = Measurement { phi: x.euler[0], theta: x.euler[1], psi: x.euler[2], p: x.omega[0], q: x.omega[1], r: x.omega[2], alpha: x.alpha };
+            let m = measure(x);
             (c[cv::phi], c[cv::theta], c[cv::psi], c[cv::p], c[cv::q], c[cv::r], c[cv::alpha]) = (m.phi, m.theta, m.psi, m.p, m.q, m.r, m.alpha);
             m
         };

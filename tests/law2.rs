@@ -4,7 +4,7 @@
 //! sleeve drifts (u turning), the dither stays a smooth oscillation instead of switching at the
 //! sample rate; and it holds a constant disturbance across u.
 
-use spherical_hsmc::hsmc::Measurement;
+use spherical_hsmc::closed_loop::measure;
 use spherical_hsmc::law2::{self, Internal, Params, MODE_HOLD};
 use spherical_hsmc::plant::{Gains, Inputs, SleeveModel, State};
 
@@ -37,7 +37,7 @@ fn run(pr: &Params, yaw: f64, z7: f64, d: [f64; 3], h: f64, t_end: f64) -> Run {
     let n = (t_end / h).round() as usize;
     let mut r = Run { final_error: 0.0, max_roll: 0.0, held: true, max_tau: (0.0, 0.0), tau1: Vec::with_capacity(n) };
     for i in 0..n {
-        let m = Measurement { phi: x.euler[0], theta: x.euler[1], psi: x.euler[2], p: x.omega[0], q: x.omega[1], r: x.omega[2], alpha: x.alpha };
+        let m = measure(&x);
         let (out, next) = law2::step(pr, &mem, &m, &[0.0; 3], h);
         mem = next;
         r.held &= out.mode == MODE_HOLD;
@@ -131,7 +131,7 @@ fn paper_run(pr: &Params, h: f64, t_end: f64) -> (f64, f64) {
     let n = (t_end / h).round() as usize;
     let (mut err, mut tau1) = (0.0f64, Vec::with_capacity(n));
     for i in 0..n {
-        let m = Measurement { phi: x.euler[0], theta: x.euler[1], psi: x.euler[2], p: x.omega[0], q: x.omega[1], r: x.omega[2], alpha: x.alpha };
+        let m = measure(&x);
         let (out, next) = law2::step(pr, &mem, &m, &target, h);
         mem = next;
         tau1.push(out.tau1);
