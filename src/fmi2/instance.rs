@@ -469,6 +469,8 @@ impl<M: Model> Instance<M> {
         fmi2OK
     }
 
+    // p is dereferenced only after owns(p) has found it among the live Boxes this instance made.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn set_fmu_state(&mut self, p: *mut Snapshot<M>) -> fmi2Status {
         const F: &str = "fmi2SetFMUstate";
         if !self.check(F, allowed::ANY) {

@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 /// Generated from modelDescription/HsmcController.xml.
 pub mod md {
+    #![allow(clippy::approx_constant)] // start values are the XML's decimals (pi/6, pi/3, pi/2), as written there
     include!(concat!(env!("OUT_DIR"), "/HsmcController.rs"));
 }
 use md::vr;

@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 /// Generated from modelDescription/SphericalRobot.xml.
 pub mod md {
+    #![allow(clippy::approx_constant)] // start values are the XML's decimals (pi/2, pi/4), as written there
     include!(concat!(env!("OUT_DIR"), "/SphericalRobot.rs"));
 }
 use md::vr;
@@ -68,10 +69,10 @@ impl Model for SphericalRobot {
     }
 
     fn check_parameters(&self, v: &Values) -> ModelResult {
-        if !(v[vr::I2x] + v[vr::I3x] > 0.0) {
+        let sleeve_and_pendulum = v[vr::I2x] + v[vr::I3x];
+        if sleeve_and_pendulum.is_nan() || sleeve_and_pendulum <= 0.0 {
             return Err(Failure::Error(format!(
-                "I2x + I3x = {} must be positive (k4 = 1/(I2x + I3x), eq. 26)",
-                v[vr::I2x] + v[vr::I3x]
+                "I2x + I3x = {sleeve_and_pendulum} must be positive (k4 = 1/(I2x + I3x), eq. 26)"
             )));
         }
         if v[vr::theta0].cos().abs() < GIMBAL_LOCK {
