@@ -535,9 +535,9 @@ fn main() {
         return;
     }
     for (name, f, _) in rows.iter_mut() {
-        c.bench_function(name, |b| b.iter_custom(|n| f(n)));
+        c.bench_function(name, |b| b.iter_custom(&mut *f));
     }
-    c.bench_function("closed_loop_10s_1ms", |b| b.iter_custom(|n| loop_routine(n)));
+    c.bench_function("closed_loop_10s_1ms", |b| b.iter_custom(&mut loop_routine));
     c.final_summary();
     if !bench_mode {
         return;

@@ -145,7 +145,7 @@ fn instance_cycles_do_not_grow_memory() {
     let (p, c) = (plant(), controller());
     let cycle = |k: usize| {
         for fmu in [p, c] {
-            let i = Instance::new(fmu, &format!("cycle-{}", k % 7), k % 2 == 0);
+            let i = Instance::new(fmu, &format!("cycle-{}", k % 7), k.is_multiple_of(2));
             let input = fmu.first_input();
             assert_eq!(i.set_real(&[input.vr], &[input.good_value()]), OK);
             i.init();
@@ -153,7 +153,7 @@ fn instance_cycles_do_not_grow_memory() {
                 assert_eq!(i.do_step(s as f64 * H, H), OK);
             }
             let _ = i.reals(&fmu.real_outputs());
-            if k % 5 == 0 {
+            if k.is_multiple_of(5) {
                 assert_eq!(i.do_step(0.0, H), ERROR); // an error path too
             }
             let _ = i.new_state(); // left for fmi2FreeInstance to release

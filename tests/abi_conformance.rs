@@ -21,6 +21,10 @@ enum St {
 }
 use St::*;
 
+/// One FMI call on an instance, as a test case (a closure, or a plain function).
+type Call = Box<dyn Fn(&Instance) -> Status>;
+type CallFn = fn(&Instance) -> Status;
+
 const ALL_STATES: [St; 6] = [Instantiated, InitMode, StepComplete, StepFailed, Terminated, Error];
 
 /// Reaches `st` on a fresh instance. None: the model cannot reach it (the controller's doStep is
@@ -438,7 +442,7 @@ fn null_arrays_with_nvr_are_refused() {
         let out = fmu.first_output().vr;
         let inp = fmu.first_input().vr;
         let ip = fmu.integer_parameter().vr;
-        let cases: Vec<(&str, Box<dyn Fn(&Instance) -> Status>)> = vec![
+        let cases: Vec<(&str, Call)> = vec![
             ("fmi2GetReal", Box::new(|i: &Instance| unsafe { (i.api().get_real)(i.c, null(), 1, [0.0].as_mut_ptr()) })),
             ("fmi2GetReal", Box::new(move |i: &Instance| unsafe { (i.api().get_real)(i.c, [out].as_ptr(), 1, null_mut()) })),
             ("fmi2SetReal", Box::new(|i: &Instance| unsafe { (i.api().set_real)(i.c, null(), 1, [0.0].as_ptr()) })),
@@ -564,7 +568,7 @@ fn value_references_of_the_wrong_type_are_refused() {
     for fmu in both() {
         let real = fmu.first_output().vr;
         let int = fmu.integer_parameter().vr;
-        let cases: [(&str, Box<dyn Fn(&Instance) -> Status>); 7] = [
+        let cases: [(&str, Call); 7] = [
             ("fmi2GetInteger", Box::new(move |i| i.get_integer(&[real]).0)),
             ("fmi2GetReal", Box::new(move |i| i.get_real(&[int]).0)),
             ("fmi2GetBoolean", Box::new(move |i| i.get_boolean(&[real]).0)),
@@ -962,7 +966,7 @@ fn instantiate_refuses_bad_arguments() {
 #[test]
 fn unsupported_functions_return_error_with_a_log_line() {
     for fmu in both() {
-        let calls: [(&str, fn(&Instance) -> Status); 4] = [
+        let calls: [(&str, CallFn); 4] = [
             ("fmi2GetDirectionalDerivative", |i| i.get_directional_derivative()),
             ("fmi2SetRealInputDerivatives", |i| i.set_real_input_derivatives()),
             ("fmi2GetRealOutputDerivatives", |i| i.get_real_output_derivatives()),

@@ -197,7 +197,7 @@ impl<'f> Case<'f> {
                 }
                 ("fmi2Reset", r)
             }
-            6 | 7 | 8 => {
+            6..=8 => {
                 let vrs = self.vrs_of(Ty::Real, false);
                 let (r, v) = self.a.get_real(&vrs);
                 if r == OK {
@@ -225,7 +225,7 @@ impl<'f> Case<'f> {
                 let vrs = self.vrs();
                 ("fmi2GetString", self.a.get_string(&vrs))
             }
-            12 | 13 | 14 => {
+            12..=14 => {
                 let vrs = self.vrs_of(Ty::Real, true);
                 let vals: Vec<f64> = vrs.iter().map(|&vr| self.real_for(vr)).collect();
                 let r = self.a.set_real(&vrs, &vals);
@@ -322,7 +322,7 @@ impl<'f> Case<'f> {
                 2 => ("fmi2GetRealOutputDerivatives", self.a.get_real_output_derivatives()),
                 _ => ("fmi2CancelStep", self.a.cancel_step()),
             },
-            27 | 28 | 29 => {
+            27..=29 => {
                 let t = if self.rng.chance(85) { self.t } else { self.real_for(u32::MAX) };
                 let h = self.step_size();
                 let r = self.a.do_step(t, h);

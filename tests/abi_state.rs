@@ -271,7 +271,7 @@ fn states_of_the_other_fmu_are_rejected() {
     // Re-sealed garbage: right magic, version, length and CRC.
     let mut forged = bp[..16].to_vec();
     let n = u32::from_le_bytes(bp[12..16].try_into().unwrap()) as usize;
-    forged.extend(std::iter::repeat(0xA5u8).take(n));
+    forged.extend(std::iter::repeat_n(0xA5u8, n));
     let crc = crc32(&forged);
     forged.extend(crc.to_le_bytes());
     assert_rejected(&ip, &forged, "a re-sealed garbage payload");

@@ -6,7 +6,7 @@
 //! thread, so the test harness's other threads (other tests, output capture) cannot disturb it.
 
 use spherical_hsmc::fmi2::abi;
-use spherical_hsmc::fmi2::types::{fmi2CallbackFunctions, fmi2Component, fmi2Status};
+use spherical_hsmc::fmi2::types::{fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Component, fmi2Status};
 use spherical_hsmc::fmi2::Model;
 use spherical_hsmc::models::{hsmc_controller, HsmcController, SphericalRobot};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -67,10 +67,10 @@ fn callbacks() -> Box<fmi2CallbackFunctions> {
     // The layer's declared logger type is variadic; ours ignores the variadic part, which the
     // layer passes per the "%s" convention (a non-variadic callee reading fewer arguments is fine
     // on x86_64 System V).
-    let logger: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char) = logger;
+    type Fixed = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char);
     Box::new(fmi2CallbackFunctions {
         // SAFETY: see above; the callee never reads the variadic argument.
-        logger: Some(unsafe { std::mem::transmute(logger) }),
+        logger: unsafe { std::mem::transmute::<Option<Fixed>, fmi2CallbackLogger>(Some(logger)) },
         allocateMemory: Some(calloc),
         freeMemory: Some(free),
         stepFinished: None,

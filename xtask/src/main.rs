@@ -2,7 +2,7 @@
 //!
 //! - `dist`:  release build of both cdylibs; writes target/fmu/<Model>.fmu.
 //! - `test`:  cargo tests, dist, the Rust reference runs, then the pytest suite in a venv with
-//!            pinned packages (fmpy round trips).
+//!   pinned packages (fmpy round trips).
 //! - `study`: dist, then the paper's scenario through fmpy for every law; writes target/study/.
 //! - `bench`: dist, `cargo bench` (benches/fmu.rs), then benches/fmpy_loop.py in the venv.
 
