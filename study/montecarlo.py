@@ -34,8 +34,16 @@ def wrap(x):
     return np.arctan2(np.sin(x), np.cos(x))
 
 
-def sample_cases(n, seed, band=(0.1, 2.0)):
-    rng = np.random.default_rng(seed)
+AMPLITUDES = ("bound", "uniform")
+
+
+def sample_cases(n, seed, band=(0.1, 2.0), amplitudes="bound"):
+    """The sampled cases. Each disturbance's amplitude is its bound D_i ("bound", the worst case and
+    the default) or a uniform fraction of it ("uniform", from a stream of its own, so both choices
+    sample the same attitudes, errors, frequencies and phases)."""
+    if amplitudes not in AMPLITUDES:
+        raise ValueError(f"amplitudes must be one of {AMPLITUDES}, not {amplitudes!r}")
+    rng, amp_rng = np.random.default_rng(seed), np.random.default_rng([seed, 1])
     cases = []
     for i in range(n):
         cases.append(dict(
@@ -46,6 +54,7 @@ def sample_cases(n, seed, band=(0.1, 2.0)):
             **{f"d{j + 1}_freq": rng.uniform(*band) for j in range(3)},
             **{f"d{j + 1}_phase": rng.uniform(0, 2 * math.pi) for j in range(3)},
         ))
+        cases[-1].update({f"d{j + 1}_amp": amp_rng.uniform(0, 1) if amplitudes == "uniform" else 1.0 for j in range(3)})
     return cases
 
 
@@ -77,9 +86,10 @@ def chatter(t, x):
 
 
 def disturbance_signal(case, d_scale=1.0):
-    """d(t) = (d1, d2, d3) of eq. (31): d_i = s D_i sin(2 pi f_i t + phase_i); a case sampled with
-    f_i = 0 has constant biases s D_i sin(phase_i)."""
-    D = [d_scale * b for b in D_BOUNDS]
+    """d(t) = (d1, d2, d3) of eq. (31): d_i = s a_i D_i sin(2 pi f_i t + phase_i), a_i the case's
+    amplitude fraction (1 at the bounds); a case sampled with f_i = 0 has constant biases
+    s a_i D_i sin(phase_i)."""
+    D = [d_scale * case.get(f"d{j + 1}_amp", 1.0) * b for j, b in enumerate(D_BOUNDS)]
     f = [case[f"d{j + 1}_freq"] for j in range(3)]
     ph = [case[f"d{j + 1}_phase"] for j in range(3)]
     return lambda t: [D[j] * math.sin(2 * math.pi * f[j] * t + ph[j]) for j in range(3)]
@@ -161,6 +171,8 @@ def main(argv=None):
     ap.add_argument("--freq-min", type=float, default=0.1,
                     help="lowest disturbance frequency [Hz] (default 0.1; 0 with --freq-max 0: constant biases)")
     ap.add_argument("--freq-max", type=float, default=2.0, help="highest disturbance frequency [Hz] (default 2)")
+    ap.add_argument("--amplitudes", choices=AMPLITUDES, default="bound",
+                    help="each d_i's amplitude: its bound (default, the worst case) or uniform within it")
     ap.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster workers")
     a = ap.parse_args(argv)
@@ -182,7 +194,7 @@ def main(argv=None):
         plant_bytes = (a.fmu_dir / "SphericalRobot.fmu").read_bytes()
         ctrl_bytes = (a.fmu_dir / "HsmcController.fmu").read_bytes()
         pb, cb = client.scatter([plant_bytes, ctrl_bytes], broadcast=True)
-        cases = sample_cases(a.runs, a.seed, (a.freq_min, a.freq_max))
+        cases = sample_cases(a.runs, a.seed, (a.freq_min, a.freq_max), a.amplitudes)
         t0 = time.time()
         futures = [client.submit(run_case, c, pb, cb, a.law, a.tau1_max, a.tau2_max, a.stop_time, a.step,
                                  a.disturbance_scale, a.k4_error, pure=False) for c in cases]
@@ -219,6 +231,20 @@ def by_frequency(results, ok):
     return (f"\nSettled by {DEADLINE:g} s against the disturbance frequencies (runs in the band: share settled), "
             "by the slowest min(f1, f2, f3) and by each d_i's own frequency:\n\n"
             "| frequency | slowest | f1 (d1, roll) | f2 (d2, theta) | f3 (d3, psi) |\n|---|---:|---:|---:|---:|\n"
+            + "\n".join(rows) + "\n")
+
+
+def by_amplitude(results, ok):
+    """Success against each d_i's amplitude fraction a_i (with --amplitudes uniform)."""
+    amp = np.array([[r[f"d{j + 1}_amp"] for j in range(3)] for r in results])
+    edges = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]
+    rows = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        m = (amp >= lo) & ((amp < hi) if hi < 1.0 else (amp <= hi))
+        cells = [f"{m[:, j].sum()}: {100 * ok[m[:, j]].mean():.1f} %" if m[:, j].any() else "-" for j in range(3)]
+        rows.append(f"| {lo:g} - {hi:g} | " + " | ".join(cells) + " |")
+    return (f"\nSettled by {DEADLINE:g} s against each d_i's amplitude a_i (a fraction of its bound; runs in the "
+            "band: share settled):\n\n| a_i | d1 (roll) | d2 (theta) | d3 (psi) |\n|---|---:|---:|---:|\n"
             + "\n".join(rows) + "\n")
 
 
@@ -280,11 +306,14 @@ def write_outputs(a, results, wall):
     verdict = "MET" if ok.mean() >= 0.95 and nan == 0 else "NOT MET"
     if a.disturbance_scale < 1.0:
         verdict += f" at {a.disturbance_scale:g} x the paper's disturbance bounds; (c) asks for 1 x"
+    uniform = getattr(a, "amplitudes", "bound") == "uniform"
+    if uniform:
+        verdict += "; amplitudes within the bounds, the default samples them at the bounds"
     md = f"""# Monte Carlo robustness study, law {a.law}
 
 {len(results)} runs (seed {a.seed}), {a.step * 1e3:g} ms communication step, {a.stop_time:g} s each, torque limits
 |tau1| <= {a.tau1_max:g} N.m, |tau2| <= {a.tau2_max:g} N.m, disturbances at {a.disturbance_scale:g} x the paper's
-bounds; wall time {wall:.0f} s.
+bounds{" (each amplitude a uniform fraction of that)" if uniform else ""}; wall time {wall:.0f} s.
 
 | criterion (issue 5 (c)) | measured |
 |---|---|
@@ -298,9 +327,9 @@ bounds; wall time {wall:.0f} s.
 
 Sampled: start and target phi, psi uniform in [-pi, pi], theta uniform in [-0.9, 0.9] rad; the
 controller's k1, k2 each off by a uniform +-10 % from the plant's (eq. 26 with the estimated
-inertias), law 2's k4 by up to +-{100 * a.k4_error:g} %; disturbances d_i(t) = s D_i sin(2 pi f_i t + phase_i) with the paper's bounds D = (0.2, 0.1,
-0.3) rad/s2 (Section 6) scaled by s = {a.disturbance_scale:g}, {band}, random phases.
-{by_frequency(results, ok) if a.disturbance_scale > 0 and a.freq_max > 0 else ""}
+inertias), law 2's k4 by up to +-{100 * a.k4_error:g} %; disturbances d_i(t) = s a_i D_i sin(2 pi f_i t + phase_i) with the paper's bounds D = (0.2, 0.1,
+0.3) rad/s2 (Section 6) scaled by s = {a.disturbance_scale:g}, {"a_i uniform in [0, 1]" if uniform else "a_i = 1"}, {band}, random phases.
+{by_frequency(results, ok) if a.disturbance_scale > 0 and a.freq_max > 0 else ""}{by_amplitude(results, ok) if uniform and a.disturbance_scale > 0 else ""}
 
 ![settling time](montecarlo_settling.png)
 

@@ -46,6 +46,22 @@ def test_a_zero_band_gives_constant_biases_within_the_bounds():
     assert max(abs(d(t / 100)[2]) for t in range(1000)) == pytest.approx(0.15, rel=1e-3)
 
 
+def test_uniform_amplitudes_stay_within_the_bounds_on_the_same_cases():
+    at, within = montecarlo.sample_cases(200, 7), montecarlo.sample_cases(200, 7, amplitudes="uniform")
+    assert all(c[f"d{j}_amp"] == 1.0 for c in at for j in (1, 2, 3))
+    amps = [c[f"d{j}_amp"] for c in within for j in (1, 2, 3)]
+    assert 0.0 <= min(amps) < 0.05 and 0.95 < max(amps) <= 1.0
+    # the same attitudes, errors, frequencies and phases: only the amplitudes differ
+    strip = lambda cs: [{k: v for k, v in c.items() if not k.endswith("_amp")} for c in cs]  # noqa: E731
+    assert strip(at) == strip(within)
+    for c in within[:20]:
+        peak = [max(abs(montecarlo.disturbance_signal(c)(t / 200)[j]) for t in range(4000)) for j in range(3)]
+        for j in range(3):
+            assert peak[j] == pytest.approx(c[f"d{j + 1}_amp"] * montecarlo.D_BOUNDS[j], rel=2e-2, abs=1e-9)
+    with pytest.raises(ValueError, match="amplitudes"):
+        montecarlo.sample_cases(1, 7, amplitudes="worst")
+
+
 def test_a_bad_band_is_refused_before_any_cluster_starts():
     for band in (["--freq-min", "-0.1"], ["--freq-min", "1", "--freq-max", "0.5"]):
         with pytest.raises(SystemExit, match="freq-min"):
@@ -68,6 +84,17 @@ def test_the_report_names_the_disturbance_class(tmp_path):
         text = (tmp_path / "montecarlo.md").read_text()
         assert expect in text and "**50.0 %**" in text
         assert ("each d_i's own frequency" in text) == table
+    # amplitudes within the bounds are named as such, in the sampling line and in the verdict
+    results = [dict(c, finite=True, settle=2.0, settle_2pct=2.0, final_err=0.0, peak_tau1=1.0, peak_tau2=1.0,
+                    chatter_tau1=1.0, chatter_tau2=1.0, hf_tau1=0.1, hf_tau2=0.1, max_abs_theta=0.5, error="")
+               for c in montecarlo.sample_cases(4, 2, amplitudes="uniform")]
+    a = argparse.Namespace(out=tmp_path, law=2, runs=4, seed=2, step=1e-3, stop_time=10.0, tau1_max=5.0, tau2_max=10.0,
+                           disturbance_scale=1.0, k4_error=0.0, freq_min=0.1, freq_max=2.0, amplitudes="uniform")
+    montecarlo.write_outputs(a, results, 1.0)
+    text = (tmp_path / "montecarlo.md").read_text()
+    assert "a_i uniform in [0, 1]" in text and "amplitudes within the bounds" in text
+    assert "against each d_i's amplitude" in text
+    assert "d1_amp" in (tmp_path / "montecarlo.csv").read_text().splitlines()[0]
 
 
 def test_success_is_broken_down_by_the_disturbance_frequencies():

@@ -35,6 +35,9 @@ pub struct Options {
     /// Highest disturbance frequency [Hz].
     #[arg(long, default_value_t = 2.0)]
     freq_max: f64,
+    /// Each disturbance's amplitude: its bound (the worst case) or a uniform fraction of it.
+    #[arg(long, default_value = "bound", value_parser = ["bound", "uniform"])]
+    amplitudes: String,
     /// Length of each run [s].
     #[arg(long, default_value_t = 10.0)]
     stop_time: f64,
@@ -57,7 +60,8 @@ pub fn run_study(o: &Options) -> Result<(), String> {
         .args(["--tau1-max", &o.tau1_max.to_string(), "--tau2-max", &o.tau2_max.to_string()])
         .args(["--step", &o.step.to_string(), "--stop-time", &o.stop_time.to_string()])
         .args(["--disturbance-scale", &o.disturbance_scale.to_string(), "--k4-error", &o.k4_error.to_string()])
-        .args(["--freq-min", &o.freq_min.to_string(), "--freq-max", &o.freq_max.to_string()]);
+        .args(["--freq-min", &o.freq_min.to_string(), "--freq-max", &o.freq_max.to_string()])
+        .args(["--amplitudes", &o.amplitudes]);
     if let Some(s) = &o.scheduler {
         cmd.args(["--scheduler", s]);
     }
