@@ -10,7 +10,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="HsmcController"
-  guid="{c3e1d9a2-7b44-4f6e-a0d5-91e8b2f47c10}"
+  guid="{ec561eb5-7bfd-485e-b4d5-c516a9acf997}"
   description="Hierarchical sliding-mode attitude controller, eqs. (50) and (57) of Liu (2020)"
   author="spherical-hsmc contributors"
   version="0.1.0"
@@ -185,6 +185,9 @@
     <ScalarVariable name="roll_error" valueReference="43" causality="output" variability="continuous" initial="calculated"
       description="Law 2: roll error chi about the body x axis (L4); 0 under laws 0 and 1">
       <Real unit="rad"/></ScalarVariable>
+    <ScalarVariable name="law2_dither_acc" valueReference="44" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: cap on the amplitude of HOLD's across-u dither in tau2 (L18); 10 is best at the paper's disturbance bounds, 20 at a third of them (docs/law2.md, section 5); 0 = no dither">
+      <Real unit="rad/s2" start="10" min="0"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

@@ -4,6 +4,7 @@
 
 mod common;
 use common::*;
+use spherical_hsmc::fmi2::snapshot::FORMAT_VERSION;
 use std::ptr::null_mut;
 
 const H: f64 = 1e-3;
@@ -308,14 +309,14 @@ fn crc32(data: &[u8]) -> u32 {
     !crc
 }
 
-/// The documented format: magic, version 3, payload length, CRC-32 of everything before it.
+/// The documented format: magic, version 4, payload length, CRC-32 of everything before it.
 #[test]
 fn serialized_format_matches_docs() {
     for fmu in both() {
         let i = fmu.instance(&format!("{}-format", fmu.model));
         let b = serialized(&i);
         assert_eq!(&b[..8], b"SHSMCFMU");
-        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 3);
+        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 4);
         let n = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
         assert_eq!(b.len(), 16 + n + 4);
         assert_eq!(u32::from_le_bytes(b[16 + n..].try_into().unwrap()), crc32(&b[..16 + n]));
@@ -346,7 +347,8 @@ fn states_of_another_format_version_are_rejected() {
         let i = fmu.instance(&format!("{}-version", fmu.model));
         i.init();
         let good = serialized(&i);
-        for version in [1u32, 2, 4, u32::MAX] {
+        // every earlier format, the next one and garbage
+        for version in (1..FORMAT_VERSION).chain([FORMAT_VERSION + 1, u32::MAX]) {
             let mut b = good.clone();
             b[8..12].copy_from_slice(&version.to_le_bytes());
             let n = b.len() - 4;
@@ -356,7 +358,7 @@ fn states_of_another_format_version_are_rejected() {
             assert_rejected(&i, &b, &format!("format version {version}"));
             let logs = i.logs();
             assert!(
-                logs[k..].iter().any(|e| e.message.contains(&format!("format {version}")) && e.message.contains("reads 3")),
+                logs[k..].iter().any(|e| e.message.contains(&format!("format {version}")) && e.message.contains(&format!("reads {FORMAT_VERSION}"))),
                 "{:?}",
                 &logs[k..]
             );

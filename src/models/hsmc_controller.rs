@@ -77,6 +77,7 @@ pub fn law2_params(v: &Values) -> law2::Params {
         c_m: v[vr::law2_c_trim],
         k_s: v[vr::law2_k_reach],
         k_hold: v[vr::law2_k_hold],
+        dither_acc: v[vr::law2_dither_acc],
         ..law2::Params::default()
     }
 }
@@ -200,5 +201,26 @@ impl Model for HsmcController {
         }
         self.h_prev = h;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The XML's start values of law 2's tuning are `law2::Params::default()`, which the
+    /// in-process tests and benchmarks use: the FMU and they run the same law.
+    #[test]
+    fn the_xml_start_values_are_law2s_defaults() {
+        let v = Values::from_start(&md::DESCRIPTION);
+        let plant_and_limits = law2::Params {
+            k1: v[vr::k1],
+            k2: v[vr::k2],
+            k4: v[vr::law2_k4],
+            tau1_max: v[vr::tau1_max],
+            tau2_max: v[vr::tau2_max],
+            ..law2::Params::default()
+        };
+        assert_eq!(law2_params(&v), plant_and_limits);
     }
 }

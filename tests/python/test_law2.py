@@ -22,8 +22,8 @@ def disturbance(scale):
     return lambda t: tuple(scale * a * math.sin(2 * math.pi * f * t) for a, f in ((0.2, 0.5), (0.1, 1.0), (0.3, 2.0)))
 
 
-def reference_loop(stop, h, tau1_max, tau2_max, dist=None):
-    P = ref.Params(k1=ind.K1, k2=ind.K2, k4=ind.K4, tau1_max=tau1_max, tau2_max=tau2_max)
+def reference_loop(stop, h, tau1_max, tau2_max, dist=None, **tuning):
+    P = ref.Params(k1=ind.K1, k2=ind.K2, k4=ind.K4, tau1_max=tau1_max, tau2_max=tau2_max, **tuning)
     st = ref.Internal(alpha0=0.0)
     z = np.array([*ind.START, 0, 0, 0, 0, 0], dtype=float)
     n = int(round(stop / h))
@@ -44,14 +44,18 @@ def reference_loop(stop, h, tau1_max, tau2_max, dist=None):
     return out, modes
 
 
-# The last case ends in HOLD with the dither working against a disturbance (L16)-(L18).
-# The last case runs at 20 ms, where the law stretches its gains (L19).
-@pytest.mark.parametrize("limits, stop, scale, h", [((5.0, 10.0), 1.5, 0.0, 1e-3), ((1e9, 1e9), 1.5, 0.0, 1e-3),
-                                                    ((5.0, 10.0), 4.0, 0.3, 1e-3), ((1e9, 1e9), 3.0, 0.0, 2e-2)])
-def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits, stop, scale, h):
-    want, modes = reference_loop(stop, h, *limits, dist=disturbance(scale))
+# The disturbed cases end in HOLD with the dither working against a disturbance (L16)-(L18), the
+# second with the dither's cap set through law2_dither_acc. The last case runs at 20 ms, where
+# the law stretches its gains (L19).
+@pytest.mark.parametrize("limits, stop, scale, h, dither_acc", [
+    ((5.0, 10.0), 1.5, 0.0, 1e-3, None), ((1e9, 1e9), 1.5, 0.0, 1e-3, None), ((5.0, 10.0), 4.0, 0.3, 1e-3, None),
+    ((5.0, 10.0), 4.0, 0.3, 1e-3, 20.0), ((1e9, 1e9), 3.0, 0.0, 2e-2, None)])
+def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits, stop, scale, h, dither_acc):
+    tuning = {} if dither_acc is None else {"dither_acc": dither_acc}
+    want, modes = reference_loop(stop, h, *limits, dist=disturbance(scale), **tuning)
     got = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=h, disturbance=disturbance(scale),
-                            controller_start={"law": 2, "tau1_max": limits[0], "tau2_max": limits[1]})
+                            controller_start={"law": 2, "tau1_max": limits[0], "tau2_max": limits[1],
+                                              **({} if dither_acc is None else {"law2_dither_acc": dither_acc})})
     assert len(set(modes)) >= 2, "the run should pass through more than one phase"
     if limits[0] > 1e8 or scale > 0.0:
         assert ref.MODE_HOLD in modes, "the run should reach the final hold"
