@@ -186,7 +186,7 @@
       description="Law 2: roll error chi about the body x axis (L4); 0 under laws 0 and 1">
       <Real unit="rad"/></ScalarVariable>
     <ScalarVariable name="law2_dither_acc" valueReference="44" causality="parameter" variability="tunable" initial="exact"
-      description="Law 2: cap on the amplitude of HOLD's across-u dither in tau2 (L18); 10 is best at the paper's disturbance bounds, 20 at a third of them (docs/law2.md, section 5); 0 = no dither">
+      description="Law 2: cap on the amplitude of HOLD's across-u dither in tau2 (L18); 0 = no dither. 10 is best at the paper's disturbance bounds; 20 settles more runs against sinusoids at a third of them, fewer against small biases (docs/law2.md, section 5)">
       <Real unit="rad/s2" start="10" min="0"/></ScalarVariable>
   </ModelVariables>
 

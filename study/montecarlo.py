@@ -95,7 +95,42 @@ def disturbance_signal(case, d_scale=1.0):
     return lambda t: [D[j] * math.sin(2 * math.pi * f[j] * t + ph[j]) for j in range(3)]
 
 
-def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0):
+# Controller parameters the study sets itself, from its own options or from the sampled case.
+SET_BY_THE_STUDY = {"law": "--law", "tau1_max": "--tau1-max", "tau2_max": "--tau2-max", "k1": "the sampled k1 error",
+                    "k2": "the sampled k2 error", "law2_k4": "--k4-error"}
+
+
+def parse_settings(items, controller_fmu):
+    """--set NAME=VALUE pairs: parameters of the controller FMU, checked against its model
+    description before any cluster starts."""
+    settings = {}
+    if not items:
+        return settings
+    from fmpy import read_model_description
+    params = {v.name: v for v in read_model_description(str(controller_fmu)).modelVariables
+              if v.causality == "parameter"}
+    for item in items:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep:
+            raise SystemExit(f"montecarlo: --set {item!r}: expected NAME=VALUE")
+        if name in SET_BY_THE_STUDY:
+            raise SystemExit(f"montecarlo: --set {name}: the study sets it ({SET_BY_THE_STUDY[name]})")
+        if name not in params:
+            raise SystemExit(f"montecarlo: --set {name}: not a parameter of {controller_fmu.name} "
+                             f"(parameters: {', '.join(sorted(n for n in params if n not in SET_BY_THE_STUDY))})")
+        try:
+            x = float(value)
+        except ValueError:
+            raise SystemExit(f"montecarlo: --set {name}={value!r}: not a number") from None
+        if not math.isfinite(x) or (params[name].type == "Integer" and x != int(x)):
+            raise SystemExit(f"montecarlo: --set {name}={value!r}: not a finite {params[name].type.lower()}")
+        settings[name] = int(x) if params[name].type == "Integer" else x
+    return settings
+
+
+def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0,
+             settings=None):
     import cosim  # shipped to the workers with upload_file
     from metrics import high_frequency_rms
 
@@ -111,7 +146,8 @@ def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, 
                               "k1": K1 * (1 + case["k1_err"]), "k2": K2 * (1 + case["k2_err"]),
                               "law2_k4": K4 * (1 + k4_error * case["k4_unit"]),
                               "phi_ref": case["phi_ref"], "theta_ref": case["theta_ref"], "psi_ref": case["psi_ref"],
-                              "phi": case["phi0"], "theta": case["theta0"], "psi": case["psi0"]},
+                              "phi": case["phi0"], "theta": case["theta0"], "psi": case["psi0"],
+                              **(settings or {})},
             disturbance=disturbance)
         t = r["time"]
         err = np.column_stack([wrap(r["phi"] - case["phi_ref"]), r["theta"] - case["theta_ref"],
@@ -173,11 +209,14 @@ def main(argv=None):
     ap.add_argument("--freq-max", type=float, default=2.0, help="highest disturbance frequency [Hz] (default 2)")
     ap.add_argument("--amplitudes", choices=AMPLITUDES, default="bound",
                     help="each d_i's amplitude: its bound (default, the worst case) or uniform within it")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="a controller parameter for every run, e.g. law2_dither_acc=20 (repeatable)")
     ap.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster workers")
     a = ap.parse_args(argv)
     if not 0 <= a.freq_min <= a.freq_max:
         raise SystemExit("montecarlo: need 0 <= --freq-min <= --freq-max")
+    a.settings = parse_settings(a.set, a.fmu_dir / "HsmcController.fmu")
 
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -197,7 +236,7 @@ def main(argv=None):
         cases = sample_cases(a.runs, a.seed, (a.freq_min, a.freq_max), a.amplitudes)
         t0 = time.time()
         futures = [client.submit(run_case, c, pb, cb, a.law, a.tau1_max, a.tau2_max, a.stop_time, a.step,
-                                 a.disturbance_scale, a.k4_error, pure=False) for c in cases]
+                                 a.disturbance_scale, a.k4_error, a.settings, pure=False) for c in cases]
         results = []
         for i, fut in enumerate(as_completed(futures), 1):
             results.append(fut.result())
@@ -307,13 +346,16 @@ def write_outputs(a, results, wall):
     if a.disturbance_scale < 1.0:
         verdict += f" at {a.disturbance_scale:g} x the paper's disturbance bounds; (c) asks for 1 x"
     uniform = getattr(a, "amplitudes", "bound") == "uniform"
+    settings = getattr(a, "settings", {})
+    settings_line = ("\nController parameters set for every run: "
+                     + ", ".join(f"`{k} = {v:g}`" for k, v in settings.items()) + ".") if settings else ""
     if uniform:
         verdict += "; amplitudes within the bounds, the default samples them at the bounds"
     md = f"""# Monte Carlo robustness study, law {a.law}
 
 {len(results)} runs (seed {a.seed}), {a.step * 1e3:g} ms communication step, {a.stop_time:g} s each, torque limits
 |tau1| <= {a.tau1_max:g} N.m, |tau2| <= {a.tau2_max:g} N.m, disturbances at {a.disturbance_scale:g} x the paper's
-bounds{" (each amplitude a uniform fraction of that)" if uniform else ""}; wall time {wall:.0f} s.
+bounds{" (each amplitude a uniform fraction of that)" if uniform else ""}; wall time {wall:.0f} s.{settings_line}
 
 | criterion (issue 5 (c)) | measured |
 |---|---|

@@ -89,11 +89,13 @@ def test_the_report_names_the_disturbance_class(tmp_path):
                     chatter_tau1=1.0, chatter_tau2=1.0, hf_tau1=0.1, hf_tau2=0.1, max_abs_theta=0.5, error="")
                for c in montecarlo.sample_cases(4, 2, amplitudes="uniform")]
     a = argparse.Namespace(out=tmp_path, law=2, runs=4, seed=2, step=1e-3, stop_time=10.0, tau1_max=5.0, tau2_max=10.0,
-                           disturbance_scale=1.0, k4_error=0.0, freq_min=0.1, freq_max=2.0, amplitudes="uniform")
+                           disturbance_scale=1.0, k4_error=0.0, freq_min=0.1, freq_max=2.0, amplitudes="uniform",
+                           settings={"law2_dither_acc": 20.0})
     montecarlo.write_outputs(a, results, 1.0)
     text = (tmp_path / "montecarlo.md").read_text()
     assert "a_i uniform in [0, 1]" in text and "amplitudes within the bounds" in text
     assert "against each d_i's amplitude" in text
+    assert "Controller parameters set for every run: `law2_dither_acc = 20`." in text
     assert "d1_amp" in (tmp_path / "montecarlo.csv").read_text().splitlines()[0]
 
 
@@ -138,3 +140,26 @@ def test_runs_on_a_cluster_given_by_address(fmu_dir, tmp_path):
     assert "tau1 n/a N.m; tau2 n/a N.m" in text and "nan /" not in text
     assert (tmp_path / "montecarlo_settling.png").stat().st_size > 1000
     assert (tmp_path / "montecarlo_success_map.png").stat().st_size > 1000
+
+
+def test_controller_parameters_are_checked_before_the_cluster_and_reach_every_run(fmu_dir, tmp_path):
+    ctrl = fmu_dir / "HsmcController.fmu"
+    assert montecarlo.parse_settings([], ctrl) == {}
+    assert montecarlo.parse_settings(["law2_dither_acc=20", "boundary_layer = 0.05"], ctrl) == {
+        "law2_dither_acc": 20.0, "boundary_layer": 0.05}
+    for bad, why in ((["law2_dither_acc"], "NAME=VALUE"), (["no_such=1"], "not a parameter"),
+                     (["law=1"], "--law"), (["k1=3"], "k1 error"), (["tau1"], "NAME=VALUE"),
+                     (["tau1=1"], "not a parameter"), (["law2_rho=x"], "not a number"),
+                     (["law2_rho=nan"], "not a finite real")):
+        with pytest.raises(SystemExit, match=why):
+            montecarlo.parse_settings(bad, ctrl)
+    # refused before any cluster starts: the scheduler address leads nowhere
+    with pytest.raises(SystemExit, match="not a parameter"):
+        montecarlo.main(["--fmu-dir", str(fmu_dir), "--out", str(tmp_path), "--scheduler", "tcp://192.0.2.1:1",
+                         "--set", "no_such=1"])
+    # the setting reaches the controller: law 1 with a boundary layer instead of sgn chatters less
+    case = montecarlo.sample_cases(1, 3)[0]
+    pb, cb = (fmu_dir / "SphericalRobot.fmu").read_bytes(), ctrl.read_bytes()
+    runs = [montecarlo.run_case(case, pb, cb, 1, 5.0, 10.0, 0.3, 1e-3, settings=s)
+            for s in (None, {"boundary_layer": 5.0})]
+    assert runs[1]["chatter_tau2"] < runs[0]["chatter_tau2"], runs

@@ -38,6 +38,9 @@ pub struct Options {
     /// Each disturbance's amplitude: its bound (the worst case) or a uniform fraction of it.
     #[arg(long, default_value = "bound", value_parser = ["bound", "uniform"])]
     amplitudes: String,
+    /// A controller parameter for every run, NAME=VALUE (e.g. law2_dither_acc=20); repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
     /// Length of each run [s].
     #[arg(long, default_value_t = 10.0)]
     stop_time: f64,
@@ -62,6 +65,9 @@ pub fn run_study(o: &Options) -> Result<(), String> {
         .args(["--disturbance-scale", &o.disturbance_scale.to_string(), "--k4-error", &o.k4_error.to_string()])
         .args(["--freq-min", &o.freq_min.to_string(), "--freq-max", &o.freq_max.to_string()])
         .args(["--amplitudes", &o.amplitudes]);
+    for s in &o.set {
+        cmd.args(["--set", s]);
+    }
     if let Some(s) = &o.scheduler {
         cmd.args(["--scheduler", s]);
     }
