@@ -251,40 +251,40 @@ def main(argv=None):
     write_outputs(a, results, wall)
 
 
+def band_rows(columns, edges, ok, label):
+    """Table rows "runs in the band: share settled", one row per band [lo, hi) of `edges` (the last
+    band closed), one cell per array in `columns`; bands empty in every column are left out."""
+    rows = []
+    for lo, hi in zip(edges[:-1], edges[1:]):
+        cells = []
+        for v in columns:
+            m = (v >= lo) & ((v < hi) if hi < edges[-1] else (v <= hi))
+            cells.append(f"{m.sum()}: {100 * ok[m].mean():.1f} %" if m.any() else "-")
+        if any(c != "-" for c in cells):
+            rows.append(f"| {label(lo, hi)} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
 def by_frequency(results, ok):
     """Success against the slowest of the three disturbance frequencies, and against each d_i's own
     frequency: a disturbance across the direction tau2 can push is rejected only when it is fast
     enough, and d3 (the largest bound) decides most cases (docs/law2.md, section 7)."""
     f = np.array([[r["d1_freq"], r["d2_freq"], r["d3_freq"]] for r in results])
-    keys = [("slowest", f.min(axis=1))] + [(f"f{j + 1}", f[:, j]) for j in range(3)]
-    edges = [0.0, 0.3, 0.6, 1.0, 1.5, np.inf]
-    rows = []
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        cells = []
-        for _, fk in keys:
-            m = (fk >= lo) & (fk < hi)
-            cells.append(f"{m.sum()}: {100 * ok[m].mean():.1f} %" if m.any() else "-")
-        if any(c != "-" for c in cells):
-            label = f">= {lo:g} Hz" if not np.isfinite(hi) else f"{lo:g} - {hi:g} Hz"
-            rows.append(f"| {label} | " + " | ".join(cells) + " |")
+    rows = band_rows([f.min(axis=1)] + [f[:, j] for j in range(3)], [0.0, 0.3, 0.6, 1.0, 1.5, np.inf], ok,
+                     lambda lo, hi: f">= {lo:g} Hz" if not np.isfinite(hi) else f"{lo:g} - {hi:g} Hz")
     return (f"\nSettled by {DEADLINE:g} s against the disturbance frequencies (runs in the band: share settled), "
             "by the slowest min(f1, f2, f3) and by each d_i's own frequency:\n\n"
             "| frequency | slowest | f1 (d1, roll) | f2 (d2, theta) | f3 (d3, psi) |\n|---|---:|---:|---:|---:|\n"
-            + "\n".join(rows) + "\n")
+            + rows + "\n")
 
 
 def by_amplitude(results, ok):
     """Success against each d_i's amplitude fraction a_i (with --amplitudes uniform)."""
     amp = np.array([[r[f"d{j + 1}_amp"] for j in range(3)] for r in results])
-    edges = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]
-    rows = []
-    for lo, hi in zip(edges[:-1], edges[1:]):
-        m = (amp >= lo) & ((amp < hi) if hi < 1.0 else (amp <= hi))
-        cells = [f"{m[:, j].sum()}: {100 * ok[m[:, j]].mean():.1f} %" if m[:, j].any() else "-" for j in range(3)]
-        rows.append(f"| {lo:g} - {hi:g} | " + " | ".join(cells) + " |")
+    rows = band_rows([amp[:, j] for j in range(3)], [0.0, 0.2, 0.4, 0.6, 0.8, 1.0], ok, lambda lo, hi: f"{lo:g} - {hi:g}")
     return (f"\nSettled by {DEADLINE:g} s against each d_i's amplitude a_i (a fraction of its bound; runs in the "
             "band: share settled):\n\n| a_i | d1 (roll) | d2 (theta) | d3 (psi) |\n|---|---:|---:|---:|\n"
-            + "\n".join(rows) + "\n")
+            + rows + "\n")
 
 
 def write_outputs(a, results, wall):

@@ -112,6 +112,18 @@ def test_success_is_broken_down_by_the_disturbance_frequencies():
     assert "| >= 1.5 Hz | - | - | 4: 75.0 % | 3: 66.7 % |" in table
 
 
+def test_success_is_broken_down_by_the_amplitudes():
+    import numpy as np
+    results = [dict(d1_amp=a1, d2_amp=0.5, d3_amp=a3) for a1, a3 in ((0.1, 1.0), (0.2, 0.95), (0.99, 0.1))]
+    table = montecarlo.by_amplitude(results, np.array([True, False, True]))
+    # bands [lo, hi), the last one closed: an amplitude of exactly 1 counts; the empty 0.6-0.8 band is left out
+    assert "| 0 - 0.2 | 1: 100.0 % | - | 1: 100.0 % |" in table
+    assert "| 0.2 - 0.4 | 1: 0.0 % | - | - |" in table
+    assert "| 0.4 - 0.6 | - | 3: 66.7 % | - |" in table
+    assert "| 0.8 - 1 | 1: 100.0 % | - | 2: 50.0 % |" in table
+    assert "0.6 - 0.8" not in table
+
+
 def test_settling_time():
     import numpy as np
     t = np.linspace(0, 1, 11)
