@@ -5,9 +5,12 @@
 //!   pinned packages (fmpy round trips).
 //! - `study`: dist, then the paper's scenario through fmpy for every law; writes target/study/.
 //! - `bench`: dist, `cargo bench` (benches/fmu.rs), then benches/fmpy_loop.py in the venv.
+//! - `montecarlo`: the Monte Carlo robustness study on Dask (study/montecarlo.py).
+//! - `hold-bound`: what any law could hold at the end of those runs (study/hold_bound.py).
 
 mod bench;
 mod fmu;
+mod hold_bound;
 mod memcheck;
 mod montecarlo;
 mod python;
@@ -46,6 +49,9 @@ enum Cmd {
     },
     /// Monte Carlo robustness study on Dask: target/study/montecarlo.md, montecarlo.csv, plots.
     Montecarlo(montecarlo::Options),
+    /// What any law could hold at the end of the Monte Carlo's runs (a linear-programme bound):
+    /// target/study/hold_bound.md, hold_bound.csv.
+    HoldBound(hold_bound::Options),
 }
 
 /// The workspace root (the parent of xtask/).
@@ -82,6 +88,7 @@ fn main() -> ExitCode {
         Cmd::Study => study(),
         Cmd::Bench { bench_args } => bench::bench(&bench_args),
         Cmd::Montecarlo(opts) => montecarlo::run_study(&opts),
+        Cmd::HoldBound(opts) => hold_bound::run(&opts),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,8 +8,15 @@ use std::process::Command;
 /// `<py> <script> --fmu-dir <fmus>`, run from the repository root: how every study, cross-check
 /// and benchmark script is started (callers add their own arguments).
 pub fn script(py: &Path, script: &str, fmus: &Path) -> Command {
+    let mut cmd = model_script(py, script);
+    cmd.arg("--fmu-dir").arg(fmus);
+    cmd
+}
+
+/// `<py> <script>`, run from the repository root: a study script that needs no FMU.
+pub fn model_script(py: &Path, script: &str) -> Command {
     let mut cmd = Command::new(py);
-    cmd.current_dir(root()).arg(script).arg("--fmu-dir").arg(fmus);
+    cmd.current_dir(root()).arg(script);
     cmd
 }
 
