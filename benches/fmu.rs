@@ -462,10 +462,14 @@ fn lib_dir(bench_mode: bool) -> PathBuf {
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"));
     let order: &[&str] = if bench_mode { &["release"] } else { &["debug", "release"] };
-    for p in order {
-        if target.join(p).join("libspherical_robot.so").exists() && target.join(p).join("libhsmc_controller.so").exists() {
-            return target.join(p);
-        }
+    // Of the profiles that have both libraries, the most recently built pair: a debug build left
+    // from before a change must not shadow the release build `cargo xtask dist` just made.
+    let built = |p: &str| {
+        let stamp = |lib: &str| std::fs::metadata(target.join(p).join(lib)).and_then(|m| m.modified()).ok();
+        Some(stamp("libspherical_robot.so")?.min(stamp("libhsmc_controller.so")?))
+    };
+    if let Some(p) = order.iter().filter_map(|p| built(p).map(|t| (t, p))).max().map(|(_, p)| p) {
+        return target.join(p);
     }
     panic!("no built FMU libraries under {} ({order:?}): run `cargo xtask dist` first", target.display());
 }
