@@ -19,9 +19,9 @@ use super::model::Model;
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: &[u8; 8] = b"SHSMCFMU";
-/// Bumped whenever the payload changes (docs/state-format.md, "Compatibility"). 3: law 2's memory
-/// (HsmcController) also holds the dither's amplitude envelope; buffers of versions 1 and 2,
-/// written by earlier builds with a shorter law 2 memory, are refused instead of being misread.
+/// Bumped whenever the payload changes (docs/state-format.md, "Compatibility", has the history).
+/// 4: HsmcController has a 45th variable (law2_dither_acc); buffers of earlier versions, written
+/// by builds with another payload, are refused instead of being misread.
 pub const FORMAT_VERSION: u32 = 4;
 const HEADER: usize = 16;
 const TRAILER: usize = 4;

@@ -190,8 +190,11 @@ impl Model for HsmcController {
         // The layer has evaluated the law at this point's inputs (outputs are fresh before a step).
         if v[vr::law] == 2 {
             self.law2 = self.law2_next;
-            if !self.coarse_step_logged && self.derived(v).1.stretches(h) {
-                let h_design = self.derived(v).1.h_design;
+            let (stretched, h_design) = {
+                let pr = &self.derived(v).1;
+                (pr.stretches(h), pr.h_design)
+            };
+            if !self.coarse_step_logged && stretched {
                 self.coarse_step_logged = true;
                 log.warning(format_args!(
                     "law 2 is made for communication steps up to {h_design} s; at {h} s its gains are stretched by {:.3} (docs/law2.md (L19)): it stays smooth, but rejects disturbances less well",
