@@ -14,6 +14,8 @@ CONTROLLER_TO_PLANT = ["tau1", "tau2"]
 #: what a run records, besides time
 PLANT_RECORD = ["phi", "theta", "psi", "p", "q", "r", "alpha", "omega_sleeve", "phi_dot", "theta_dot", "psi_dot"]
 CONTROLLER_RECORD = ["tau1", "tau2", "s1", "s2", "s3", "S"]
+#: the controller's Integer outputs a run records (law 2's phase; -1 under laws 0 and 1)
+CONTROLLER_RECORD_INT = ["mode"]
 
 
 class Unit:
@@ -64,14 +66,16 @@ def closed_loop(plant_fmu, controller_fmu, stop_time=3.0, step=1e-3, plant_start
         p2c_out, p2c_in = plant.vr(PLANT_TO_CONTROLLER), ctrl.vr(PLANT_TO_CONTROLLER)
         c2p_out, c2p_in = ctrl.vr(CONTROLLER_TO_PLANT), plant.vr(CONTROLLER_TO_PLANT)
         d_in = plant.vr(["d1", "d2", "d3"])
-        rec_p, rec_c = plant.vr(PLANT_RECORD), ctrl.vr(CONTROLLER_RECORD)
+        rec_p, rec_c, rec_ci = plant.vr(PLANT_RECORD), ctrl.vr(CONTROLLER_RECORD), ctrl.vr(CONTROLLER_RECORD_INT)
         ctrl.fmu.setReal(p2c_in, plant.fmu.getReal(p2c_out))
         plant.fmu.setReal(c2p_in, ctrl.fmu.getReal(c2p_out))
         for u in (plant, ctrl):
             u.fmu.exitInitializationMode()
 
         n = int(round(stop_time / step))
-        rows = np.zeros((n + 1, 1 + len(PLANT_RECORD) + len(CONTROLLER_RECORD)))
+        rows = np.zeros((n + 1, 1 + len(PLANT_RECORD) + len(CONTROLLER_RECORD) + len(CONTROLLER_RECORD_INT)))
+        c0 = 1 + len(PLANT_RECORD)
+        ci0 = c0 + len(CONTROLLER_RECORD)
         # The records start with the wired variables, so one GetReal per FMU and step serves both.
         assert PLANT_RECORD[:len(PLANT_TO_CONTROLLER)] == PLANT_TO_CONTROLLER
         assert CONTROLLER_RECORD[:len(CONTROLLER_TO_PLANT)] == CONTROLLER_TO_PLANT
@@ -85,14 +89,15 @@ def closed_loop(plant_fmu, controller_fmu, stop_time=3.0, step=1e-3, plant_start
             plant.fmu.setReal(to_plant, xc[:m] + (list(disturbance(t)) if disturbance is not None else []))
             rows[i, 0] = t
             rows[i, 1:1 + len(PLANT_RECORD)] = xp
-            rows[i, 1 + len(PLANT_RECORD):] = xc
+            rows[i, c0:ci0] = xc
+            rows[i, ci0:] = ctrl.fmu.getInteger(rec_ci)
             if i == n:
                 break
             plant.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=step)
             ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=step)
             if progress is not None:
                 progress(i + 1, n)
-        names = ["time"] + PLANT_RECORD + CONTROLLER_RECORD
+        names = ["time"] + PLANT_RECORD + CONTROLLER_RECORD + CONTROLLER_RECORD_INT
         return np.rec.fromarrays(rows.T, names=names)
     finally:
         plant.close()

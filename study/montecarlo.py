@@ -28,6 +28,8 @@ D_BOUNDS = (0.2, 0.1, 0.3)  # paper Section 6: D1, D2, D3
 K1, K2, K4 = 1 / 0.27, 1 / (0.27 + 0.105), 1 / (0.03 + 0.17)  # eq. (26), the plant's estimated inertias (findings.md)
 TOL = 0.02  # rad, settled band (primary criterion)
 DEADLINE = 8.0  # s, issue 5 (c)
+PHASES = ("ORIENT", "MOVE", "ROLL", "HOLD")  # law 2's `mode` output 0..3 (docs/law2.md, section 4)
+MODE_HOLD = 3
 
 
 def wrap(x):
@@ -155,6 +157,8 @@ def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, 
         steps = np.abs([wrap(case["phi_ref"] - case["phi0"]), case["theta_ref"] - case["theta0"],
                         wrap(case["psi_ref"] - case["psi0"])])
         finite = bool(np.all(np.isfinite(err)))
+        late = t >= DEADLINE - 1e-9  # law 2's phase from the deadline on (-1 under laws 0 and 1)
+        mode = r["mode"][late]
         out.update(
             finite=finite,
             settle=settling_time(t, err, TOL) if finite else math.inf,
@@ -163,11 +167,13 @@ def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, 
             peak_tau1=float(np.max(np.abs(r["tau1"]))), peak_tau2=float(np.max(np.abs(r["tau2"]))),
             chatter_tau1=chatter(t, r["tau1"]), chatter_tau2=chatter(t, r["tau2"]),
             hf_tau1=high_frequency_rms(t, r["tau1"]), hf_tau2=high_frequency_rms(t, r["tau2"]),
-            max_abs_theta=float(np.max(np.abs(r["theta"]))), error="")
+            max_abs_theta=float(np.max(np.abs(r["theta"]))),
+            mode_at_deadline=float(mode[0]) if len(mode) else math.nan,
+            held_to_end=float(np.all(mode == MODE_HOLD)) if len(mode) else math.nan, error="")
     except Exception as e:  # an FMU refusing a step is a result, not a crash of the study
         out.update(finite=False, settle=math.inf, settle_2pct=math.inf, final_err=math.nan, peak_tau1=math.nan,
                    peak_tau2=math.nan, chatter_tau1=math.nan, chatter_tau2=math.nan, hf_tau1=math.nan,
-                   hf_tau2=math.nan, max_abs_theta=math.nan,
+                   hf_tau2=math.nan, max_abs_theta=math.nan, mode_at_deadline=math.nan, held_to_end=math.nan,
                    error=str(e)[:200])
     return out
 
@@ -287,6 +293,26 @@ def by_amplitude(results, ok):
             + rows + "\n")
 
 
+def at_the_deadline(results, ok):
+    """Where the runs that did not settle are at the deadline: law 2's phase then, and for HOLD
+    whether it lasted to the end (the error left the band while HOLD held, whose own exit is wider)
+    or a touch-up followed. Empty when no run has a phase (laws 0 and 1)."""
+    mode = np.array([r.get("mode_at_deadline", math.nan) for r in results], dtype=float)
+    held = np.array([r.get("held_to_end", math.nan) for r in results], dtype=float)
+    if not np.any(mode >= 0):
+        return ""
+    bad = ~ok
+    rows = [(f"{PHASES[m]}", bad & (mode == m)) for m in range(MODE_HOLD)]
+    rows += [("HOLD, then a touch-up before the end", bad & (mode == MODE_HOLD) & (held == 0)),
+             ("HOLD to the end, the error outside the band", bad & (mode == MODE_HOLD) & (held == 1)),
+             ("no record (a failed run, or one shorter than the deadline)", bad & ~np.isin(mode, range(len(PHASES))))]
+    n = max(int(bad.sum()), 1)
+    body = "\n".join(f"| {label} | {m.sum()} | {100 * m.sum() / n:.1f} % |" for label, m in rows if m.any())
+    return (f"\nThe {int(bad.sum())} runs that did not settle, by law 2's phase at {DEADLINE:g} s (`mode`; "
+            "docs/law2.md, section 4):\n\n| phase at the deadline | runs | share of them |\n|---|---:|---:|\n"
+            + body + "\n")
+
+
 def write_outputs(a, results, wall):
     cols = list(results[0].keys())
     with open(a.out / "montecarlo.csv", "w") as f:
@@ -371,7 +397,7 @@ Sampled: start and target phi, psi uniform in [-pi, pi], theta uniform in [-0.9,
 controller's k1, k2 each off by a uniform +-10 % from the plant's (eq. 26 with the estimated
 inertias), law 2's k4 by up to +-{100 * a.k4_error:g} %; disturbances d_i(t) = s a_i D_i sin(2 pi f_i t + phase_i) with the paper's bounds D = (0.2, 0.1,
 0.3) rad/s2 (Section 6) scaled by s = {a.disturbance_scale:g}, {"a_i uniform in [0, 1]" if uniform else "a_i = 1"}, {band}, random phases.
-{by_frequency(results, ok) if a.disturbance_scale > 0 and a.freq_max > 0 else ""}{by_amplitude(results, ok) if uniform and a.disturbance_scale > 0 else ""}
+{by_frequency(results, ok) if a.disturbance_scale > 0 and a.freq_max > 0 else ""}{at_the_deadline(results, ok) if not ok.all() else ""}{by_amplitude(results, ok) if uniform and a.disturbance_scale > 0 else ""}
 
 ![settling time](montecarlo_settling.png)
 

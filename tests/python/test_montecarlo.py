@@ -124,6 +124,34 @@ def test_success_is_broken_down_by_the_amplitudes():
     assert "0.6 - 0.8" not in table
 
 
+def test_failures_are_broken_down_by_law_2s_phase_at_the_deadline():
+    import numpy as np
+    modes = [(0, 0), (0, 0), (1, 0), (3, 0), (3, 1), (3, 1), (math.nan, math.nan), (3, 1)]
+    results = [dict(mode_at_deadline=float(m), held_to_end=float(h)) for m, h in modes]
+    ok = np.array([False] * 7 + [True])  # the last run settled: it is not counted
+    table = montecarlo.at_the_deadline(results, ok)
+    assert "The 7 runs that did not settle" in table
+    assert "| ORIENT | 2 | 28.6 % |" in table and "| MOVE | 1 | 14.3 % |" in table
+    assert "| HOLD, then a touch-up before the end | 1 | 14.3 % |" in table
+    assert "| HOLD to the end, the error outside the band | 2 | 28.6 % |" in table
+    assert "| no record" in table and "ROLL" not in table  # a phase no failing run was in is left out
+    # laws 0 and 1 have no phase (mode -1): no table
+    assert montecarlo.at_the_deadline([dict(mode_at_deadline=-1.0, held_to_end=0.0)], np.array([False])) == ""
+
+
+def test_a_run_records_law_2s_phase_from_the_deadline_on(fmu_dir):
+    case = montecarlo.sample_cases(1, 5)[0]
+    pb, cb = (fmu_dir / "SphericalRobot.fmu").read_bytes(), (fmu_dir / "HsmcController.fmu").read_bytes()
+    r = montecarlo.run_case(case, pb, cb, 2, 5.0, 10.0, montecarlo.DEADLINE + 0.05, 1e-3)
+    assert r["error"] == "" and r["mode_at_deadline"] in (0.0, 1.0, 2.0, 3.0) and r["held_to_end"] in (0.0, 1.0)
+    # undisturbed, this case holds from well before the deadline
+    quiet = montecarlo.run_case(case, pb, cb, 2, 5.0, 10.0, montecarlo.DEADLINE + 0.05, 1e-3, d_scale=0.0)
+    assert quiet["settle"] < montecarlo.DEADLINE and (quiet["mode_at_deadline"], quiet["held_to_end"]) == (3.0, 1.0)
+    # a run shorter than the deadline has no phase there
+    short = montecarlo.run_case(case, pb, cb, 2, 5.0, 10.0, 0.2, 1e-3)
+    assert math.isnan(short["mode_at_deadline"]) and math.isnan(short["held_to_end"])
+
+
 def test_settling_time():
     import numpy as np
     t = np.linspace(0, 1, 11)
