@@ -250,6 +250,10 @@ def main(argv=None):
         sys.stderr.write("\n")
         wall = time.time() - t0
     finally:
+        if cluster is not None:
+            # our own cluster: retire its workers while the scheduler still answers their
+            # heartbeats, so closing it does not log a worker's failed heartbeat (dask/distributed#7192)
+            client.retire_workers(close_workers=True)
         client.close()
         if cluster is not None:
             cluster.close()
