@@ -28,6 +28,9 @@ D_BOUNDS = (0.2, 0.1, 0.3)  # paper Section 6: D1, D2, D3
 K1, K2, K4 = 1 / 0.27, 1 / (0.27 + 0.105), 1 / (0.03 + 0.17)  # eq. (26), the plant's estimated inertias (findings.md)
 TOL = 0.02  # rad, settled band (primary criterion)
 DEADLINE = 8.0  # s, issue 5 (c)
+#: the plant's state a run keeps at the deadline, as columns at_deadline_<name> (study/hold_bound.py
+#: --arrivals asks what a law could hold from there)
+ARRIVAL = ("phi", "theta", "psi", "p", "q", "r", "alpha", "omega_sleeve")
 PHASES = ("ORIENT", "MOVE", "ROLL", "HOLD")  # law 2's `mode` output 0..3 (docs/law2.md, section 4)
 MODE_HOLD = 3
 
@@ -139,7 +142,7 @@ def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, 
     plant = _materialize(plant_bytes, ".SphericalRobot.fmu")
     ctrl = _materialize(ctrl_bytes, ".HsmcController.fmu")
     disturbance = disturbance_signal(case, d_scale)
-    out = dict(case)
+    out = dict(case, disturbance_scale=d_scale)
     try:
         r = cosim.closed_loop(
             plant, ctrl, stop_time=stop_time, step=step,
@@ -159,6 +162,7 @@ def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, 
         finite = bool(np.all(np.isfinite(err)))
         late = t >= DEADLINE - 1e-9  # law 2's phase from the deadline on (-1 under laws 0 and 1)
         mode = r["mode"][late]
+        arrival = {f"at_deadline_{k}": float(r[k][late][0]) if len(mode) else math.nan for k in ARRIVAL}
         out.update(
             finite=finite,
             settle=settling_time(t, err, TOL) if finite else math.inf,
@@ -169,11 +173,12 @@ def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, 
             hf_tau1=high_frequency_rms(t, r["tau1"]), hf_tau2=high_frequency_rms(t, r["tau2"]),
             max_abs_theta=float(np.max(np.abs(r["theta"]))),
             mode_at_deadline=float(mode[0]) if len(mode) else math.nan,
-            held_to_end=float(np.all(mode == MODE_HOLD)) if len(mode) else math.nan, error="")
+            held_to_end=float(np.all(mode == MODE_HOLD)) if len(mode) else math.nan, **arrival, error="")
     except Exception as e:  # an FMU refusing a step is a result, not a crash of the study
         out.update(finite=False, settle=math.inf, settle_2pct=math.inf, final_err=math.nan, peak_tau1=math.nan,
                    peak_tau2=math.nan, chatter_tau1=math.nan, chatter_tau2=math.nan, hf_tau1=math.nan,
                    hf_tau2=math.nan, max_abs_theta=math.nan, mode_at_deadline=math.nan, held_to_end=math.nan,
+                   **{f"at_deadline_{k}": math.nan for k in ARRIVAL},
                    error=str(e)[:200])
     return out
 

@@ -144,12 +144,17 @@ def test_a_run_records_law_2s_phase_from_the_deadline_on(fmu_dir):
     pb, cb = (fmu_dir / "SphericalRobot.fmu").read_bytes(), (fmu_dir / "HsmcController.fmu").read_bytes()
     r = montecarlo.run_case(case, pb, cb, 2, 5.0, 10.0, montecarlo.DEADLINE + 0.05, 1e-3)
     assert r["error"] == "" and r["mode_at_deadline"] in (0.0, 1.0, 2.0, 3.0) and r["held_to_end"] in (0.0, 1.0)
+    # and the plant's state there, for study/hold_bound.py --arrivals
+    assert r["disturbance_scale"] == 1.0
+    assert all(math.isfinite(r[f"at_deadline_{k}"]) for k in montecarlo.ARRIVAL)
     # undisturbed, this case holds from well before the deadline
     quiet = montecarlo.run_case(case, pb, cb, 2, 5.0, 10.0, montecarlo.DEADLINE + 0.05, 1e-3, d_scale=0.0)
     assert quiet["settle"] < montecarlo.DEADLINE and (quiet["mode_at_deadline"], quiet["held_to_end"]) == (3.0, 1.0)
+    assert abs(quiet["at_deadline_theta"] - case["theta_ref"]) < montecarlo.TOL  # settled: the state is at the target
     # a run shorter than the deadline has no phase there
     short = montecarlo.run_case(case, pb, cb, 2, 5.0, 10.0, 0.2, 1e-3)
     assert math.isnan(short["mode_at_deadline"]) and math.isnan(short["held_to_end"])
+    assert all(math.isnan(short[f"at_deadline_{k}"]) for k in montecarlo.ARRIVAL)
 
 
 def test_settling_time():
