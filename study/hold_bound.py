@@ -17,7 +17,13 @@ the disturbance leaves along the way (computed with theta at its target). The ba
 Euler angles: |J^-1 e| <= 0.02, J the Euler-rate matrix of eq. (5) at the target. Each (case,
 window, aim) is a sparse linear programme for the smallest excess s over the band (s = 0:
 holdable).
+
+With --arrivals (a montecarlo.csv) the window is [8, 10] s and the start is no longer free: each
+run starts from the plant state law 2 had reached at 8 s (recorded by the Monte Carlo), so the
+bound says what a better hold, even one that knew the disturbance to come, could still save from
+where the law arrived.
 """
+import csv
 import argparse
 import math
 import os
@@ -102,9 +108,17 @@ class Window:
         self.cost[-1] = 1.0
         self.bounds = [(None, None)] * (nv - 1) + [(0.0, None)]
 
-    def excess(self, b0, c0, authority):
-        """Smallest excess over the band with u aimed at b0 at t0 [rad]; inf if the LP fails."""
+    def excess(self, b0, c0, authority, start=None):
+        """Smallest excess over the band with u aimed at b0 at t0 [rad]; inf if the LP fails.
+        `start` = (e, e') fixes the state at t0 (default: free)."""
         n = self.n
+        bounds = self.bounds
+        if start is not None:
+            ne = 3 * (n + 1)
+            bounds = list(bounds)
+            for m in range(3):
+                bounds[m] = (start[0][m],) * 2
+                bounds[ne + m] = (start[1][m],) * 2
         beta = b0 + c0 * self.mid + self.turn
         ny, nz = -np.sin(beta), np.cos(beta)  # across u
         r = np.arange(n)
@@ -113,7 +127,7 @@ class Window:
                             shape=(2 * n, self.nv))
         res = linprog(self.cost, A_ub=vstack([self.a_band, across]).tocsr(),
                       b_ub=np.concatenate([self.b_band, np.full(2 * n, authority)]),
-                      A_eq=self.a_eq, b_eq=self.b_eq, bounds=self.bounds, method="highs")
+                      A_eq=self.a_eq, b_eq=self.b_eq, bounds=bounds, method="highs")
         return float(res.fun) if res.status == 0 else math.inf
 
 
@@ -136,6 +150,77 @@ def _job(args):
     return judge(*args)
 
 
+def euler_to_body(phi, theta):
+    """J of eq. (5) inverted: body rates from Euler rates at (phi, theta)."""
+    sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
+    return np.array([[1, 0, -st], [0, cf, sf * ct], [0, -sf, cf * ct]])
+
+
+def arrival(row):
+    """The programme's start from a Monte Carlo row's plant state at the deadline: the error
+    e = J (Euler error), its rate (the body rates), u's aim (the sleeve angle) and c = z7 + (2 k4/k1) p."""
+    j = euler_to_body(row["phi_ref"], row["theta_ref"])
+    d = np.array([mc.wrap(row["at_deadline_phi"] - row["phi_ref"]), row["at_deadline_theta"] - row["theta_ref"],
+                  mc.wrap(row["at_deadline_psi"] - row["psi_ref"])])
+    rates = np.array([row["at_deadline_p"], row["at_deadline_q"], row["at_deadline_r"]])
+    return (j @ d, rates), row["at_deadline_alpha"], row["at_deadline_omega_sleeve"] + SPIN * row["at_deadline_p"]
+
+
+def judge_arrival(row, h, authority):
+    """(holdable from the arrival with u as it was, with some aim, from a free start with u as it
+    was) for one Monte Carlo row."""
+    win = Window(row, mc.DEADLINE, h, row["disturbance_scale"])
+    start, aim, c0 = arrival(row)
+    ok = lambda x: x <= FEASIBLE  # noqa: E731
+    as_was = ok(win.excess(aim, c0, authority, start))
+    some_aim = as_was or any(ok(win.excess(b, c0, authority, start)) for b in np.arange(AIMS) * math.pi / AIMS)
+    return as_was, some_aim, ok(win.excess(aim, c0, authority))
+
+
+def _arrival_job(args):
+    return judge_arrival(*args)
+
+
+def read_arrivals(path):
+    """The rows of a montecarlo.csv that have a state at the deadline, with numbers as floats."""
+    rows = []
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            row = {k: (v if k == "error" else float(v)) for k, v in r.items()}
+            if all(math.isfinite(row.get(f"at_deadline_{k}", math.nan)) for k in mc.ARRIVAL):
+                rows.append(row)
+    return rows
+
+
+def arrivals_report(rows, results, authority, wall):
+    """hold_bound_arrivals.md: per group of runs (settled; not settled, by law 2's phase at 8 s), how
+    many a law knowing the disturbance to come could hold over [8, 10] s from where they were."""
+    groups = [("settled by 8 s", lambda r: r["settle"] <= mc.DEADLINE)]
+    for m, name in enumerate(mc.PHASES[:mc.MODE_HOLD]):
+        groups.append((f"not settled, in {name} at 8 s", lambda r, m=m: r["settle"] > mc.DEADLINE and r["mode_at_deadline"] == m))
+    groups += [("not settled, in HOLD at 8 s, left it later",
+                lambda r: r["settle"] > mc.DEADLINE and r["mode_at_deadline"] == mc.MODE_HOLD and r["held_to_end"] == 0),
+               ("not settled, in HOLD from 8 s to the end",
+                lambda r: r["settle"] > mc.DEADLINE and r["mode_at_deadline"] == mc.MODE_HOLD and r["held_to_end"] == 1)]
+    lines = ["# What a better hold could save from where law 2 arrived (issue 5 (c))", "",
+             f"{len(rows)} Monte Carlo runs with a state at 8 s; window 8 - 10 s, across-u authority {authority:g} "
+             f"rad/s2; wall time {wall:.0f} s. Each run starts from its own state at 8 s; the control knows the "
+             "disturbance to come (study/hold_bound.py, docs/law2.md section 7).", "",
+             "| runs | count | holdable from their state, u as it was | ... with some aim of u | from a free start in the band, u as it was |",
+             "|---|---:|---:|---:|---:|"]
+    for label, member in groups:
+        idx = [i for i, r in enumerate(rows) if member(r)]
+        if not idx:
+            continue
+        col = lambda j: f"{sum(results[i][j] for i in idx)} ({100 * np.mean([results[i][j] for i in idx]):.1f} %)"  # noqa: E731
+        lines.append(f"| {label} | {len(idx)} | {col(0)} | {col(1)} | {col(2)} |")
+    failed = [i for i, r in enumerate(rows) if r["settle"] > mc.DEADLINE]
+    saved = sum(results[i][0] for i in failed)
+    lines += ["", f"Of the {len(failed)} runs that did not settle, {saved} ({100 * saved / max(len(rows), 1):.1f} % of all "
+              "runs) could be held from where law 2 was at 8 s, u as it was: what a better hold alone could add."]
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--out", required=True, type=pathlib.Path)
@@ -148,7 +233,13 @@ def main(argv=None):
     ap.add_argument("--amplitudes", choices=mc.AMPLITUDES, default="bound")
     ap.add_argument("--step", type=float, default=0.04, help="time step of the programme [s]")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    ap.add_argument("--arrivals", type=pathlib.Path, default=None,
+                    help="a montecarlo.csv: judge [8, 10] s from each run's state at 8 s instead of a free start "
+                         "(the runs, their disturbances and scale then come from the CSV; --runs, --seed, --starts, "
+                         "--disturbance-scale and --amplitudes are not used)")
     a = ap.parse_args(argv)
+    if a.arrivals is not None:
+        return main_arrivals(a)
     starts = [float(s) for s in a.starts.split(",")]
     if not all(0.0 <= s < END for s in starts) or not a.authority >= 0.0 or not a.step > 0.0:
         raise SystemExit(f"hold_bound: need 0 <= each start < {END:g} s, authority >= 0 and step > 0")
@@ -178,6 +269,30 @@ def main(argv=None):
                      f"{100 * np.mean(share == 1.0):.1f} % | {100 * np.median(share):.0f} % |")
         print(lines[-1])
     (a.out / "hold_bound.md").write_text("\n".join(lines) + "\n")
+
+
+def main_arrivals(a):
+    if not a.authority >= 0.0 or not a.step > 0.0:
+        raise SystemExit("hold_bound: need authority >= 0 and step > 0")
+    if not a.arrivals.is_file():
+        raise SystemExit(f"hold_bound: no Monte Carlo results at {a.arrivals} (run cargo xtask montecarlo first)")
+    rows = read_arrivals(a.arrivals)
+    if not rows:
+        raise SystemExit(f"hold_bound: {a.arrivals} has no run with a state at {mc.DEADLINE:g} s "
+                         "(runs shorter than the deadline, or results from before the state was recorded)")
+    t_start = time.time()
+    with ProcessPoolExecutor(max_workers=a.workers) as pool:
+        results = list(pool.map(_arrival_job, [(r, a.step, a.authority) for r in rows], chunksize=8))
+    wall = time.time() - t_start
+    a.out.mkdir(parents=True, exist_ok=True)
+    with open(a.out / "hold_bound_arrivals.csv", "w") as f:
+        f.write("case,settle,mode_at_deadline,held_to_end,holdable_as_was,holdable_some_aim,holdable_free_start\n")
+        for r, res in zip(rows, results):
+            f.write(f"{int(r['case'])},{r['settle']},{r['mode_at_deadline']:g},{r['held_to_end']:g},"
+                    + ",".join(str(int(x)) for x in res) + "\n")
+    text = arrivals_report(rows, results, a.authority, wall)
+    (a.out / "hold_bound_arrivals.md").write_text(text)
+    print(text.splitlines()[-1])
 
 
 if __name__ == "__main__":

@@ -54,3 +54,55 @@ def test_the_study_writes_its_table_and_refuses_bad_windows(tmp_path):
     for bad in (["--starts", "10"], ["--starts", "-1"], ["--authority", "-0.1"], ["--step", "0"]):
         with pytest.raises(SystemExit, match="hold_bound"):
             hb.main(["--out", str(tmp_path)] + bad)
+
+
+def arrived(case, **state):
+    """A Monte Carlo row for --arrivals: the case, the scale, and the plant's state at 8 s (at the
+    target and at rest unless given)."""
+    row = dict(case, disturbance_scale=1.0, settle=math.inf, mode_at_deadline=3.0, held_to_end=1.0)
+    at = dict(phi=case["phi_ref"], theta=case["theta_ref"], psi=case["psi_ref"], p=0.0, q=0.0, r=0.0, alpha=0.0,
+              omega_sleeve=0.0)
+    at.update(state)
+    row.update({f"at_deadline_{k}": v for k, v in at.items()})
+    return row
+
+
+def test_a_fixed_arrival_is_judged_from_its_own_state():
+    quiet = arrived(slow_d3_only(d3_amp=0.0))
+    assert hb.judge_arrival(quiet, 0.02, 0.021) == (True, True, True)
+    # the slow push along z with u along y (alpha = 0): not holdable from rest at the target, nor from
+    # any start (the first test); u along z would hold it, so some aim does
+    assert hb.judge_arrival(arrived(slow_d3_only()), 0.02, 0.021) == (False, True, False)
+    # arriving 30 mrad off in theta, outside the band: held from nowhere, though a free start could be
+    assert hb.judge_arrival(arrived(slow_d3_only(d3_amp=0.0), theta=0.03), 0.02, 0.021) == (False, False, True)
+    # the start is the Euler error through eq. (5) at the target, and c = z7 + (2 k4/k1) p
+    tilted = arrived(slow_d3_only(theta_ref=0.5), psi=0.01, p=0.2, omega_sleeve=-0.1)
+    (e, rates), aim, c0 = hb.arrival(tilted)
+    assert e == pytest.approx([-math.sin(0.5) * 0.01, 0.0, math.cos(0.5) * 0.01])
+    assert list(rates) == [0.2, 0.0, 0.0] and aim == 0.0 and c0 == pytest.approx(-0.1 + hb.SPIN * 0.2)
+
+
+def test_the_arrivals_study_reads_a_monte_carlo_csv(tmp_path):
+    rows = [dict(arrived(slow_d3_only(d3_amp=0.0)), settle=2.0), arrived(slow_d3_only()),
+            dict(arrived(slow_d3_only(), theta=0.2), mode_at_deadline=0.0)]
+    rows.append(dict(rows[0], at_deadline_phi=math.nan))  # a run without a state at 8 s is left out
+    cols = list(rows[0])
+    csv_path = tmp_path / "montecarlo.csv"
+    with open(csv_path, "w") as f:
+        f.write(",".join(f'"{c}"' for c in cols + ["error"]) + "\n")
+        for r in rows:
+            f.write(",".join(repr(float(r[c])) for c in cols) + ',""\n')
+    hb.main(["--out", str(tmp_path), "--arrivals", str(csv_path), "--workers", "1"])
+    text = (tmp_path / "hold_bound_arrivals.md").read_text()
+    assert "3 Monte Carlo runs with a state at 8 s" in text
+    assert "| settled by 8 s | 1 | 1 (100.0 %) | 1 (100.0 %) | 1 (100.0 %) |" in text
+    assert "| not settled, in ORIENT at 8 s | 1 | 0 (0.0 %) | 0 (0.0 %) |" in text
+    assert "| not settled, in HOLD from 8 s to the end | 1 | 0 (0.0 %) | 1 (100.0 %) | 0 (0.0 %) |" in text
+    assert "Of the 2 runs that did not settle, 0 (0.0 % of all runs)" in text
+    assert len((tmp_path / "hold_bound_arrivals.csv").read_text().splitlines()) == 1 + 3
+    with pytest.raises(SystemExit, match="no Monte Carlo results"):
+        hb.main(["--out", str(tmp_path), "--arrivals", str(tmp_path / "none.csv")])
+    old = tmp_path / "old.csv"
+    old.write_text('"case","settle","error"\n0.0,1.0,""\n')
+    with pytest.raises(SystemExit, match="no run with a state"):
+        hb.main(["--out", str(tmp_path), "--arrivals", str(old)])

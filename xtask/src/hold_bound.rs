@@ -2,6 +2,7 @@
 //! (study/hold_bound.py; a model study, no FMU).
 
 use crate::{python, target_dir};
+use std::path::PathBuf;
 
 #[derive(clap::Args)]
 pub struct Options {
@@ -23,6 +24,10 @@ pub struct Options {
     /// Each disturbance's amplitude: its bound or a uniform fraction of it.
     #[arg(long, default_value = "bound", value_parser = ["bound", "uniform"])]
     amplitudes: String,
+    /// Judge 8-10 s from the state each run of a Monte Carlo had reached at 8 s instead of a free
+    /// start: what a better hold could still save (default: target/study/montecarlo.csv).
+    #[arg(long, value_name = "CSV", num_args = 0..=1)]
+    arrivals: Option<Option<PathBuf>>,
 }
 
 pub fn run(o: &Options) -> Result<(), String> {
@@ -33,5 +38,9 @@ pub fn run(o: &Options) -> Result<(), String> {
         .args(["--runs", &o.runs.to_string(), "--seed", &o.seed.to_string(), "--starts", &o.starts])
         .args(["--authority", &o.authority.to_string(), "--disturbance-scale", &o.disturbance_scale.to_string()])
         .args(["--amplitudes", &o.amplitudes]);
+    if let Some(path) = &o.arrivals {
+        let csv = path.clone().unwrap_or_else(|| target_dir().join("study").join("montecarlo.csv"));
+        cmd.arg("--arrivals").arg(csv);
+    }
     crate::run(&mut cmd)
 }
