@@ -23,8 +23,8 @@ run starts from the plant state law 2 had reached at 8 s (recorded by the Monte 
 bound says what a better hold, even one that knew the disturbance to come, could still save from
 where the law arrived.
 """
-import csv
 import argparse
+import csv
 import math
 import os
 import pathlib
@@ -63,6 +63,12 @@ def momentum_at(case, t0, scale):
     return SPIN * (integral[0] - math.sin(case["theta_ref"]) * integral[2])
 
 
+def euler_to_body(phi, theta):
+    """J of eq. (5) inverted: body rates from Euler rates at (phi, theta)."""
+    sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
+    return np.array([[1, 0, -st], [0, cf, sf * ct], [0, -sf, cf * ct]])
+
+
 class Window:
     """The linear programme of one case over [t0, END] with step h, minus the aim's rows."""
 
@@ -76,8 +82,7 @@ class Window:
         cc_int = np.concatenate([[0.0], np.cumsum((c_int[:-1] + 0.5 * w[:, 0] * h) * h)])
         self.turn = SPIN * 0.5 * (cc_int[:-1] + cc_int[1:])  # u's turn from w1 at the step midpoints
         self.mid = (np.arange(n) + 0.5) * h
-        sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(th), math.cos(th)
-        j_inv = np.linalg.inv(np.array([[1, 0, -st], [0, cf, sf * ct], [0, -sf, cf * ct]]))  # eq. (5) at the target
+        j_inv = np.linalg.inv(euler_to_body(phi, th))  # eq. (5) at the target
         # variables: e at n + 1 nodes (3 each), e' at the nodes, the acceleration per step, s
         ne = 3 * (n + 1)
         self.nv = nv = 2 * ne + 3 * n + 1
@@ -150,12 +155,6 @@ def _job(args):
     return judge(*args)
 
 
-def euler_to_body(phi, theta):
-    """J of eq. (5) inverted: body rates from Euler rates at (phi, theta)."""
-    sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
-    return np.array([[1, 0, -st], [0, cf, sf * ct], [0, -sf, cf * ct]])
-
-
 def arrival(row):
     """The programme's start from a Monte Carlo row's plant state at the deadline: the error
     e = J (Euler error), its rate (the body rates), u's aim (the sleeve angle) and c = z7 + (2 k4/k1) p."""
@@ -196,12 +195,8 @@ def arrivals_report(rows, results, authority, wall):
     """hold_bound_arrivals.md: per group of runs (settled; not settled, by law 2's phase at 8 s), how
     many a law knowing the disturbance to come could hold over [8, 10] s from where they were."""
     groups = [("settled by 8 s", lambda r: r["settle"] <= mc.DEADLINE)]
-    for m, name in enumerate(mc.PHASES[:mc.MODE_HOLD]):
-        groups.append((f"not settled, in {name} at 8 s", lambda r, m=m: r["settle"] > mc.DEADLINE and r["mode_at_deadline"] == m))
-    groups += [("not settled, in HOLD at 8 s, left it later",
-                lambda r: r["settle"] > mc.DEADLINE and r["mode_at_deadline"] == mc.MODE_HOLD and r["held_to_end"] == 0),
-               ("not settled, in HOLD from 8 s to the end",
-                lambda r: r["settle"] > mc.DEADLINE and r["mode_at_deadline"] == mc.MODE_HOLD and r["held_to_end"] == 1)]
+    groups += [(f"not settled, at 8 s: {phase}", lambda r, phase=phase: r["settle"] > mc.DEADLINE and mc.phase_at_deadline(r) == phase)
+               for phase in mc.DEADLINE_PHASES]
     lines = ["# What a better hold could save from where law 2 arrived (issue 5 (c))", "",
              f"{len(rows)} Monte Carlo runs with a state at 8 s; window 8 - 10 s, across-u authority {authority:g} "
              f"rad/s2; wall time {wall:.0f} s. Each run starts from its own state at 8 s; the control knows the "

@@ -302,22 +302,32 @@ def by_amplitude(results, ok):
             + rows + "\n")
 
 
+#: where a run is at the deadline, in the order the reports list them
+DEADLINE_PHASES = PHASES[:MODE_HOLD] + ("HOLD, then a touch-up before the end", "HOLD to the end, the error outside the band",
+                                        "no record (a failed run, or one shorter than the deadline)")
+
+
+def phase_at_deadline(row):
+    """One of DEADLINE_PHASES: law 2's phase at the deadline, and for HOLD whether it lasted to
+    the end (the error left the band while HOLD held, whose own exit is wider) or a touch-up followed."""
+    mode, held = row.get("mode_at_deadline", math.nan), row.get("held_to_end", math.nan)
+    if mode in range(MODE_HOLD):
+        return PHASES[int(mode)]
+    if mode == MODE_HOLD:
+        return DEADLINE_PHASES[MODE_HOLD + int(held == 1)]
+    return DEADLINE_PHASES[-1]
+
+
 def at_the_deadline(results, ok):
-    """Where the runs that did not settle are at the deadline: law 2's phase then, and for HOLD
-    whether it lasted to the end (the error left the band while HOLD held, whose own exit is wider)
-    or a touch-up followed. Empty when no run has a phase (laws 0 and 1)."""
-    mode = np.array([r.get("mode_at_deadline", math.nan) for r in results], dtype=float)
-    held = np.array([r.get("held_to_end", math.nan) for r in results], dtype=float)
-    if not np.any(mode >= 0):
+    """The runs that did not settle by their phase at the deadline (phase_at_deadline). Empty when
+    no run has a phase (laws 0 and 1)."""
+    if not any(r.get("mode_at_deadline", math.nan) >= 0 for r in results):
         return ""
-    bad = ~ok
-    rows = [(f"{PHASES[m]}", bad & (mode == m)) for m in range(MODE_HOLD)]
-    rows += [("HOLD, then a touch-up before the end", bad & (mode == MODE_HOLD) & (held == 0)),
-             ("HOLD to the end, the error outside the band", bad & (mode == MODE_HOLD) & (held == 1)),
-             ("no record (a failed run, or one shorter than the deadline)", bad & ~np.isin(mode, range(len(PHASES))))]
-    n = max(int(bad.sum()), 1)
-    body = "\n".join(f"| {label} | {m.sum()} | {100 * m.sum() / n:.1f} % |" for label, m in rows if m.any())
-    return (f"\nThe {int(bad.sum())} runs that did not settle, by law 2's phase at {DEADLINE:g} s (`mode`; "
+    phases = [phase_at_deadline(r) for r, good in zip(results, ok) if not good]
+    n = max(len(phases), 1)
+    body = "\n".join(f"| {label} | {phases.count(label)} | {100 * phases.count(label) / n:.1f} % |"
+                     for label in DEADLINE_PHASES if label in phases)
+    return (f"\nThe {len(phases)} runs that did not settle, by law 2's phase at {DEADLINE:g} s (`mode`; "
             "docs/law2.md, section 4):\n\n| phase at the deadline | runs | share of them |\n|---|---:|---:|\n"
             + body + "\n")
 

@@ -96,8 +96,8 @@ def test_the_arrivals_study_reads_a_monte_carlo_csv(tmp_path):
     text = (tmp_path / "hold_bound_arrivals.md").read_text()
     assert "3 Monte Carlo runs with a state at 8 s" in text
     assert "| settled by 8 s | 1 | 1 (100.0 %) | 1 (100.0 %) | 1 (100.0 %) |" in text
-    assert "| not settled, in ORIENT at 8 s | 1 | 0 (0.0 %) | 0 (0.0 %) |" in text
-    assert "| not settled, in HOLD from 8 s to the end | 1 | 0 (0.0 %) | 1 (100.0 %) | 0 (0.0 %) |" in text
+    assert "| not settled, at 8 s: ORIENT | 1 | 0 (0.0 %) | 0 (0.0 %) |" in text
+    assert "| not settled, at 8 s: HOLD to the end, the error outside the band | 1 | 0 (0.0 %) | 1 (100.0 %) | 0 (0.0 %) |" in text
     assert "Of the 2 runs that did not settle, 0 (0.0 % of all runs)" in text
     assert len((tmp_path / "hold_bound_arrivals.csv").read_text().splitlines()) == 1 + 3
     with pytest.raises(SystemExit, match="no Monte Carlo results"):
