@@ -3,12 +3,15 @@
 //!
 //! - [`fmi2`]: the generic FMI 2.0 CS export layer (state machine, checks, logging, FMU states).
 //! - [`plant`]: eq. (28). [`hsmc`]: eqs. (31), (35), (43), (50), (52), (57).
+//! - [`law2`]: law 2, the sequenced sliding-mode law; [`identifier`]: the disturbance identifier its
+//!   hold uses.
 //! - [`models`]: the two FMU models, over the variable tables generated from `modelDescription/`.
 //! - [`closed_loop`]: the plant and the controller wired in Rust, as the reference for tests.
 
 pub mod closed_loop;
 pub mod fmi2;
 pub mod hsmc;
+pub mod identifier;
 pub mod law2;
 pub mod models;
 pub mod plant;

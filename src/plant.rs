@@ -85,6 +85,17 @@ pub fn disturbance_rates(phi: f64, theta: f64, d: &[f64; 3]) -> [f64; 3] {
     [d[0] - d[2] * st, d[1] * cf + d[2] * sf * ct, -d[1] * sf + d[2] * cf * ct]
 }
 
+/// The inverse of [`disturbance_rates`]: the d of eq. (31) that a body-rate derivative `w` (the
+/// part of (p, q, r)' the torques do not explain) stands for at (phi, theta):
+/// d3 = (w2 sin(phi) + w3 cos(phi)) / cos(theta), d2 = w2 cos(phi) - w3 sin(phi),
+/// d1 = w1 + d3 sin(theta). Undefined at cos(theta) = 0, as eq. (28) is.
+pub fn disturbance_from_rates(phi: f64, theta: f64, w: &[f64; 3]) -> [f64; 3] {
+    let (sf, cf) = phi.sin_cos();
+    let (st, ct) = theta.sin_cos();
+    let d3 = (w[1] * sf + w[2] * cf) / ct;
+    [w[0] + d3 * st, w[1] * cf - w[2] * sf, d3]
+}
+
 /// [`disturbance_rates`] from the attitude quaternion (any norm) instead of the Euler angles: with
 /// R = Rz(psi) Ry(theta) Rx(phi), R20 = -sin(theta), R21 = sin(phi) cos(theta) and
 /// R22 = cos(phi) cos(theta), so no trigonometric call is needed (the cos(theta) that divides is

@@ -149,3 +149,17 @@ fn quaternion_disturbance_map_equals_the_euler_one_at_any_norm() {
         }
     }
 }
+
+#[test]
+fn the_disturbance_map_inverts() {
+    use spherical_hsmc::plant::{disturbance_from_rates, disturbance_rates};
+    for i in 0..200 {
+        let t = i as f64;
+        let (phi, theta) = (3.0 * (0.37 * t).sin(), 1.4 * (0.53 * t).cos());
+        let d = [0.2 * (0.3 * t).cos(), -0.1 * (0.9 * t).sin(), 0.3 * (1.3 * t).cos()];
+        let back = disturbance_from_rates(phi, theta, &disturbance_rates(phi, theta, &d));
+        for j in 0..3 {
+            assert!((back[j] - d[j]).abs() < 1e-12 * (1.0 + 1.0 / theta.cos().abs()), "{i}/{j}: {back:?} vs {d:?}");
+        }
+    }
+}
