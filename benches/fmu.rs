@@ -402,7 +402,7 @@ fn law2_routine<'a>(meas: &'a [[f64; 7]]) -> Routine<'a> {
     Box::new(move |iters| {
         let t0 = Instant::now();
         for _ in 0..iters {
-            let (out, next) = law2::step(&k, &memory, black_box(&measurement(&meas[i])), &r, 1e-3);
+            let (out, next) = law2::step(&k, &memory, black_box(&measurement(&meas[i])), &r, 1e-3, None);
             black_box(out);
             memory = next;
             i = if i + 1 == meas.len() { 0 } else { i + 1 };

@@ -10,7 +10,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="HsmcController"
-  guid="{ec561eb5-7bfd-485e-b4d5-c516a9acf997}"
+  guid="{e6d7c791-854c-4e8a-a010-48b5f28cb29d}"
   description="Hierarchical sliding-mode attitude controller, eqs. (50) and (57) of Liu (2020)"
   author="spherical-hsmc contributors"
   version="0.1.0"
@@ -188,6 +188,9 @@
     <ScalarVariable name="law2_dither_acc" valueReference="44" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: cap on the amplitude of HOLD's across-u dither in tau2 (L18); 0 = no dither. 10 is best at the paper's disturbance bounds; 20 settles more runs against sinusoids at a third of them, fewer against small biases (docs/law2.md, section 5)">
       <Real unit="rad/s2" start="10" min="0"/></ScalarVariable>
+    <ScalarVariable name="law2_swing_gate" valueReference="45" causality="parameter" variability="tunable" initial="exact"
+      description="Law 2: HOLD follows the forced swing across u of each disturbance component its identifier has found, up to this size (L20)-(L23); larger components are fought. 0 = follow none (no identifier)">
+      <Real unit="rad" start="0.015" min="0"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

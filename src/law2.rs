@@ -18,6 +18,8 @@
 //! previous one; its whole memory is [`Internal`] (part of the FMU state).
 
 use crate::hsmc::Measurement;
+use crate::identifier::Prediction;
+use crate::plant::disturbance_rates;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
@@ -100,6 +102,9 @@ pub struct Params {
     pub dither_gate: f64,
     pub dither_on: f64,
     pub dither_off: f64,
+    /// (L23) The largest forced swing [rad] across u of one identified disturbance component
+    /// that HOLD follows instead of fighting; 0: none.
+    pub swing_gate: f64,
     /// The longest communication step [s] the gains are made for (L19); above it they are
     /// stretched in time by h_design / h.
     pub h_design: f64,
@@ -152,6 +157,7 @@ impl Default for Params {
             dither_gate: 0.3,
             dither_on: 0.012,
             dither_off: 0.002,
+            swing_gate: 0.015,
             h_design: 0.01,
         }
     }
@@ -282,18 +288,46 @@ impl Params {
 }
 
 /// One evaluation at a communication point, for the measurement `x` and the reference attitude
-/// [phi_ref, theta_ref, psi_ref]; `h` is the time since the previous point. Returns the torques to
-/// hold until the next point and the law's new memory.
-pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h: f64) -> (Output, Internal) {
+/// [phi_ref, theta_ref, psi_ref]; `h` is the time since the previous point and `seen` what the
+/// disturbance identifier (src/identifier.rs) expects of d1..d3 now, if anything. Returns the
+/// torques to hold until the next point and the law's new memory.
+pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h: f64, seen: Option<&Prediction>) -> (Output, Internal) {
     if pr.stretches(h) {
-        evaluate(&pr.at_step(h), st, x, reference, h)
+        evaluate(&pr.at_step(h), st, x, reference, h, seen)
     } else {
-        evaluate(pr, st, x, reference, h)
+        evaluate(pr, st, x, reference, h, seen)
     }
 }
 
+/// (L23) The forced swing across the unit vector v = (-s0, c0) of the body y-z plane, and its
+/// rate, of every identified component small enough to be followed: a component
+/// d_i = a sin(w t) + b cos(w t) moves the body rates along m_i = eq. (31)'s map of e_i, so the tilt
+/// across v swings by (v . m_i) d_i / w^2 with rate (v . m_i) d_i' / w^2 (up to the signs of the
+/// tilt vector, eps' ~ -w_yz). A component whose swing would exceed `gate` is left to the
+/// feedback (following it would leave the band).
+fn forced_swing(seen: Option<&Prediction>, x: &Measurement, (s0, c0): (f64, f64), gate: f64) -> (f64, f64) {
+    let (mut xf, mut vf) = (0.0, 0.0);
+    let Some(pd) = seen else { return (xf, vf) };
+    for (i, d) in pd.d.iter().enumerate() {
+        if d.omega.is_nan() || d.omega <= 0.0 {
+            continue;
+        }
+        let mut e = [0.0; 3];
+        e[i] = 1.0;
+        let m = disturbance_rates(x.phi, x.theta, &e);
+        let proj = -s0 * m[1] + c0 * m[2];
+        let w2 = d.omega * d.omega;
+        if (d.a * d.a + d.b * d.b).sqrt() * proj.abs() / w2 < gate {
+            let (sn, cs) = (d.omega * pd.time).sin_cos();
+            xf += proj * (d.a * sn + d.b * cs) / w2;
+            vf += proj * (d.a * cs - d.b * sn) / d.omega;
+        }
+    }
+    (xf, vf)
+}
+
 /// [`step`] with the parameters for this h.
-fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h: f64) -> (Output, Internal) {
+fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h: f64, seen: Option<&Prediction>) -> (Output, Internal) {
     let mut n = *st;
     let (p, q, r, al) = (x.p, x.q, x.r, x.alpha);
 
@@ -483,9 +517,11 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // (1 + kappa) p + c (F2); alpha - chi + (1 + kappa) chi turns only with the sleeve drift c:
             // where u points at zero roll error, free of the dither's swing and without lag when c
             // turns u. v is across it; in the body, at the angle alpha + (1 + kappa) chi + pi/2.
-            // The demand across v is slow against the dither.
+            // The demand across v is slow against the dither. (L23) It holds the tilt across v on
+            // the identified disturbance's forced swing, not on zero: one push fewer.
             let (s0, c0) = (al + kap1 * chi).sin_cos();
-            let (p_perp, d_perp) = (pr.hold_kp_across * (-ey * s0 + ez * c0), pr.hold_kd_across * (-q * s0 + r * c0));
+            let (xf, vf) = forced_swing(seen, x, (s0, c0), pr.swing_gate);
+            let (p_perp, d_perp) = (pr.hold_kp_across * (-ey * s0 + ez * c0 - xf), pr.hold_kd_across * (-q * s0 + r * c0 + vf));
             let a_perp = p_perp - d_perp;
             // (L18) in-phase dither: the roll follows chi_d = b sin(phase), which turns u by
             // (1 + kappa)-fold, |1 + kappa| b = 0.70 b (F2); tau2 adds A sin(phase) along u, whose mean

@@ -174,9 +174,11 @@ fn closed_loop_allocates_nothing_after_initialization() {
         .unwrap()
         .max);
     for law in lo as i32..=hi as i32 {
-        // Both laws diverge at 10 ms sampling (the plant discards a step after about 10), and the
-        // steps before that take up to ~1e6 substeps: 8 steps keep the debug test fast.
-        for (h, steps) in [(1e-3, 1000), (1e-2, 8)] {
+        // Laws 0 and 1 diverge at 10 ms sampling (the plant discards a step after about 10), and the
+        // steps before that take up to ~1e6 substeps: 8 steps keep the debug test fast. Law 2 runs
+        // 3 s at 1 ms, past its identifier's first fits (L21), and 3 s at 10 ms.
+        let (n1, n10) = if law == 2 { (3000, 300) } else { (1000, 8) };
+        for (h, steps) in [(1e-3, n1), (1e-2, n10)] {
             let (n, logged, done) = run_loop(law, h, steps);
             eprintln!("law {law}, h = {h}: {done} steps, {n} allocations, {logged} messages");
             assert_eq!(done, steps, "law {law}, h = {h}: only {done} steps");

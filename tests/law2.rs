@@ -38,7 +38,7 @@ fn run(pr: &Params, yaw: f64, z7: f64, d: [f64; 3], h: f64, t_end: f64) -> Run {
     let mut r = Run { final_error: 0.0, max_roll: 0.0, held: true, max_tau: (0.0, 0.0), tau1: Vec::with_capacity(n) };
     for i in 0..n {
         let m = measure(&x);
-        let (out, next) = law2::step(pr, &mem, &m, &[0.0; 3], h);
+        let (out, next) = law2::step(pr, &mem, &m, &[0.0; 3], h, None);
         mem = next;
         r.held &= out.mode == MODE_HOLD;
         r.max_tau = (r.max_tau.0.max(out.tau1.abs()), r.max_tau.1.max(out.tau2.abs()));
@@ -132,7 +132,7 @@ fn paper_run(pr: &Params, h: f64, t_end: f64) -> (f64, f64) {
     let (mut err, mut tau1) = (0.0f64, Vec::with_capacity(n));
     for i in 0..n {
         let m = measure(&x);
-        let (out, next) = law2::step(pr, &mem, &m, &target, h);
+        let (out, next) = law2::step(pr, &mem, &m, &target, h, None);
         mem = next;
         tau1.push(out.tau1);
         let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0; 3] };

@@ -42,6 +42,12 @@ pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
         Ok(())
     }
 
+    /// Whether a state read back by fmi2DeSerializeFMUstate is one this model could have been in
+    /// (beyond the types and sizes the decoder checks): e.g. bounded buffers. Refused if not.
+    fn state_is_plausible(&self) -> bool {
+        true
+    }
+
     /// Derives from the parameters what the equations need (the layer calls it before
     /// `calculate` after instantiation, fmi2Reset, a set of any parameter and a restored FMU
     /// state). What it stores is a cache of `values`: mark it `#[serde(skip)]` and recompute it

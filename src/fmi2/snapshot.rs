@@ -22,7 +22,9 @@ pub const MAGIC: &[u8; 8] = b"SHSMCFMU";
 /// Bumped whenever the payload changes (docs/state-format.md, "Compatibility", has the history).
 /// 4: HsmcController has a 45th variable (law2_dither_acc); buffers of earlier versions, written
 /// by builds with another payload, are refused instead of being misread.
-pub const FORMAT_VERSION: u32 = 4;
+/// 5: law 2's disturbance identifier (its sample window, a variable-length vector) and the clock
+/// in HsmcController's state, and a 46th variable (law2_swing_gate).
+pub const FORMAT_VERSION: u32 = 5;
 const HEADER: usize = 16;
 const TRAILER: usize = 4;
 
@@ -87,7 +89,7 @@ impl<M: Model> Snapshot<M> {
         if guid != M::DESCRIPTION.guid {
             return Err(format!("state of another FMU (GUID {guid})"));
         }
-        if !snap.values.fits(M::DESCRIPTION) || !snap.time.is_finite() {
+        if !snap.values.fits(M::DESCRIPTION) || !snap.time.is_finite() || !snap.model.state_is_plausible() {
             return Err("state does not fit this model".into());
         }
         Ok(snap)

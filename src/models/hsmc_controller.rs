@@ -2,10 +2,12 @@
 //!
 //! Laws 0 and 1 (eqs. 50, 57) are static: the outputs follow the inputs. Law 2 (src/law2.rs) is
 //! sampled-data with memory: at each communication point the law is evaluated with the time since
-//! the previous point, and its new memory is committed by fmi2DoStep.
+//! the previous point, and its new memory is committed by fmi2DoStep, which also shows the
+//! disturbance identifier (src/identifier.rs) the point's measurement and torques.
 
 use crate::fmi2::{Failure, Logger, Model, ModelDescription, ModelResult, Phase, Values};
 use crate::hsmc::{law, Measurement, Params, F2};
+use crate::identifier::{self, Identifier};
 use crate::law2;
 use serde::{Deserialize, Serialize};
 
@@ -31,6 +33,10 @@ pub struct HsmcController {
     law2_next: Option<law2::Internal>,
     /// Time since the previous communication point.
     h_prev: f64,
+    /// Law 2's disturbance identifier (None under laws 0 and 1), and the time of the current
+    /// communication point as the last fmi2DoStep left it.
+    identifier: Option<Identifier>,
+    clock: f64,
     /// Both laws' parameter sets, derived from the variables when a parameter changes.
     #[serde(skip)]
     derived: Option<(Params, law2::Params)>,
@@ -78,6 +84,7 @@ pub fn law2_params(v: &Values) -> law2::Params {
         k_s: v[vr::law2_k_reach],
         k_hold: v[vr::law2_k_hold],
         dither_acc: v[vr::law2_dither_acc],
+        swing_gate: v[vr::law2_swing_gate],
         ..law2::Params::default()
     }
 }
@@ -132,7 +139,8 @@ impl HsmcController {
         let m = measurement(v);
         let memory = self.law2.unwrap_or_else(|| law2::Internal::new(m.alpha));
         let h_prev = self.h_prev;
-        let (out, next) = law2::step(&self.derived(v).1, &memory, &m, &reference(v), h_prev);
+        let seen = self.identifier.as_ref().and_then(|id| id.prediction(self.clock));
+        let (out, next) = law2::step(&self.derived(v).1, &memory, &m, &reference(v), h_prev, seen.as_ref());
         self.law2_next = Some(next);
         v[vr::tau1] = out.tau1;
         v[vr::tau2] = out.tau2;
@@ -156,9 +164,17 @@ impl Model for HsmcController {
             law2: None,
             law2_next: None,
             h_prev: FIRST_STEP,
+            identifier: None,
+            clock: 0.0,
             derived: None,
             coarse_step_logged: false,
         }
+    }
+
+    fn state_is_plausible(&self) -> bool {
+        // a forged buffer (with a matching CRC) must not hand the identifier an unbounded window
+        let cfg = identifier::Config::default();
+        self.identifier.as_ref().is_none_or(|id| id.is_plausible(&cfg)) && self.clock.is_finite() && self.h_prev.is_finite()
     }
 
     fn parameters_changed(&mut self, v: &Values) {
@@ -182,18 +198,25 @@ impl Model for HsmcController {
 
     fn exit_initialization(&mut self, v: &mut Values, _log: &Logger) -> ModelResult {
         self.law2 = (v[vr::law] == 2).then(|| law2::Internal::new(v[vr::alpha]));
+        self.identifier = (v[vr::law] == 2).then(|| Identifier::new(&identifier::Config::default()));
         self.h_prev = FIRST_STEP;
         Ok(())
     }
 
-    fn do_step(&mut self, v: &mut Values, _time: f64, h: f64, log: &Logger) -> ModelResult {
+    fn do_step(&mut self, v: &mut Values, time: f64, h: f64, log: &Logger) -> ModelResult {
         // The layer has evaluated the law at this point's inputs (outputs are fresh before a step).
         if v[vr::law] == 2 {
             self.law2 = self.law2_next;
-            let (stretched, h_design) = {
+            let (stretched, h_design, k1, k2, follow) = {
                 let pr = &self.derived(v).1;
-                (pr.stretches(h), pr.h_design)
+                (pr.stretches(h), pr.h_design, pr.k1, pr.k2, pr.swing_gate > 0.0)
             };
+            // (L20) the identifier sees this point's measurement and the torques held from it;
+            // with nothing to follow (law2_swing_gate = 0) it is left idle
+            if let (Some(id), true) = (self.identifier.as_mut(), follow) {
+                id.observe(&identifier::Config::default(), [k1, k2], time, &measurement(v), [v[vr::tau1], v[vr::tau2]]);
+            }
+            self.clock = time + h;
             if !self.coarse_step_logged && stretched {
                 self.coarse_step_logged = true;
                 log.warning(format_args!(

@@ -5,7 +5,7 @@ underwater robot of the paper (plant eq. 28, published sleeve equation).
 
 Written for a line-by-line port to Rust: plain float arithmetic (sqrt, sin, cos,
 atan2, floor, exp), no numpy/scipy, fixed internal state (class Internal).
-Tags (L1)..(L15) refer to the numbered equations in LAW2.md.
+Tags (L1)..(L23) refer to the numbered equations in docs/law2.md.
 
 Idea. The error is split, in the body frame, into a TILT (rotation about an axis
 n lying in the body y-z plane, angle gamma) followed by a ROLL (rotation about the
@@ -88,6 +88,7 @@ class Params:
         self.dither_gate = 0.3     # share of dither_acc above which the roll amplitude is full
         self.dither_on = 0.012     # rad/s^2: the dither starts above this across-u demand
         self.dither_off = 0.002    # rad/s^2: ... and stops below this one
+        self.swing_gate = 0.015    # rad: (L23) largest identified forced swing HOLD follows; 0 = none
         self.h_design = 0.01       # s: longest step the gains are made for (L19)
         for k, v in kw.items():
             if not hasattr(self, k):
@@ -180,10 +181,176 @@ def rot_zyx(phi, th, psi):
             -st, ct * sf, ct * cf)
 
 
-def step(P, st, inp, h):
+def disturbance_rates(phi, th, d):
+    """Eq. (31)'s d1..d3 as body-rate derivatives (src/plant.rs)."""
+    sf = math.sin(phi); cf = math.cos(phi)
+    st = math.sin(th); ct = math.cos(th)
+    return (d[0] - d[2] * st, d[1] * cf + d[2] * sf * ct, -d[1] * sf + d[2] * cf * ct)
+
+
+def disturbance_from_rates(phi, th, w):
+    """The inverse of disturbance_rates."""
+    sf = math.sin(phi); cf = math.cos(phi)
+    st = math.sin(th); ct = math.cos(th)
+    d3 = (w[1] * sf + w[2] * cf) / ct
+    return (w[0] + d3 * st, w[1] * cf - w[2] * sf, d3)
+
+
+class IdConfig:
+    """(L20)-(L22) the identifier's settings (s, Hz)."""
+    block = 0.02
+    window = 4.0
+    min_window = 2.0
+    refit = 0.2
+    f_min = 0.05
+    f_max = 2.2
+    n_freq = 80
+    max_unexplained = 0.7
+
+
+def det3(m):
+    return (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]))
+
+
+def solve3(m, y):
+    """Cramer's rule; None when singular."""
+    d = det3(m)
+    if abs(d) < 1e-12:
+        return None
+    x = []
+    for k in range(3):
+        mk = [list(row) for row in m]
+        for r in range(3):
+            mk[r][k] = y[r]
+        x.append(det3(mk) / d)
+    return x
+
+
+class Identifier:
+    """(L20)-(L22) causal identifier of d1..d3 (src/identifier.rs, same operations in the same
+    order): per block, the body accelerations the torques do not explain, mapped back by eq. (31);
+    every refit, a least-squares sinusoid + constant per channel over the window, frequency on a
+    grid, kept if it leaves less than max_unexplained of the variance."""
+
+    def __init__(self):
+        self.started = False
+        self.time = 0.0
+        self.block_start = 0.0
+        self.block_rates = [0.0, 0.0, 0.0]
+        self.explained = [0.0, 0.0, 0.0]
+        self.tau1 = 0.0; self.tau2 = 0.0; self.alpha = 0.0
+        self.samples = []               # (mid-time, d1, d2, d3), oldest first
+        self.fitted = False
+        self.fit_time = 0.0
+        self.fit = [(0.0, 0.0, 0.0)] * 3  # (a, b, omega): a sin(omega t) + b cos(omega t); omega 0 = none
+
+    def observe(self, cfg, k1, k2, time, inp, tau1, tau2):
+        rates = [inp["p"], inp["q"], inp["r"]]
+        if not self.started:
+            self.started = True
+            self._open(time, rates)
+        else:
+            h = time - self.time
+            if not h > 0.0:
+                return
+            am = self.alpha + 0.5 * wrap_pi(inp["alpha"] - self.alpha)
+            self.explained[0] += k1 * self.tau1 * h
+            self.explained[1] += k2 * self.tau2 * math.cos(am) * h
+            self.explained[2] += k2 * self.tau2 * math.sin(am) * h
+            tt = time - self.block_start
+            if tt >= cfg.block - 1e-9:
+                w = [(rates[j] - self.block_rates[j] - self.explained[j]) / tt for j in range(3)]
+                d = disturbance_from_rates(inp["phi"], inp["theta"], w)
+                self.samples.append((self.block_start + 0.5 * tt, d[0], d[1], d[2]))
+                while self.samples and self.samples[0][0] < time - cfg.window:
+                    self.samples.pop(0)
+                self._open(time, rates)
+        self.time = time
+        self.tau1 = tau1; self.tau2 = tau2; self.alpha = inp["alpha"]
+        due = (not self.fitted) or time - self.fit_time >= cfg.refit - 1e-9
+        if due and self.samples and time - self.samples[0][0] >= cfg.min_window:
+            self.fit = self._fit_all(cfg)
+            self.fitted = True
+            self.fit_time = time
+
+    def _open(self, time, rates):
+        self.block_start = time
+        self.block_rates = list(rates)
+        self.explained = [0.0, 0.0, 0.0]
+
+    def prediction(self, time):
+        """(time, [(a, b, omega)] * 3), or None before the first fit."""
+        return (time, list(self.fit)) if self.fitted else None
+
+    def _fit_all(self, cfg):
+        nf = max(cfg.n_freq, 2)
+        w0 = TWO_PI * cfg.f_min
+        dw = TWO_PI * (cfg.f_max - cfg.f_min) / (nf - 1)
+        ss = [0.0] * nf; sc = [0.0] * nf; s1 = [0.0] * nf; cc = [0.0] * nf; c1 = [0.0] * nf
+        sd = [[0.0, 0.0, 0.0] for _ in range(nf)]; cd = [[0.0, 0.0, 0.0] for _ in range(nf)]
+        tot = [0.0, 0.0, 0.0]; tot2 = [0.0, 0.0, 0.0]
+        for smp in self.samples:
+            t = smp[0]
+            s = math.sin(w0 * t); c = math.cos(w0 * t)
+            sr = math.sin(dw * t); cr = math.cos(dw * t)
+            for k in range(nf):
+                ss[k] += s * s; sc[k] += s * c; s1[k] += s; cc[k] += c * c; c1[k] += c
+                sdk = sd[k]; cdk = cd[k]
+                for j in range(3):
+                    sdk[j] += s * smp[1 + j]
+                    cdk[j] += c * smp[1 + j]
+                s_next = s * cr + c * sr
+                c = c * cr - s * sr
+                s = s_next
+            for j in range(3):
+                tot[j] += smp[1 + j]
+                tot2[j] += smp[1 + j] * smp[1 + j]
+        n = float(len(self.samples))
+        out = []
+        for j in range(3):
+            best_sse, best = math.inf, (0.0, 0.0, 0.0)
+            for k in range(nf):
+                m = ((ss[k], sc[k], s1[k]), (sc[k], cc[k], c1[k]), (s1[k], c1[k], n))
+                y = (sd[k][j], cd[k][j], tot[j])
+                x = solve3(m, y)
+                if x is not None:
+                    sse = tot2[j] - (x[0] * y[0] + x[1] * y[1] + x[2] * y[2])
+                    if sse < best_sse:
+                        best_sse, best = sse, (x[0], x[1], w0 + k * dw)
+            mean = tot[j] / n
+            var = 0.0
+            for smp in self.samples:
+                var += (smp[1 + j] - mean) * (smp[1 + j] - mean)
+            out.append(best if var > 0.0 and best_sse / var < cfg.max_unexplained else (0.0, 0.0, 0.0))
+        return out
+
+
+def forced_swing(seen, inp, s0, c0, gate):
+    """(L23) the identified forced swing across v = (-s0, c0) and its rate, components above
+    `gate` left out."""
+    xf = 0.0; vf = 0.0
+    if seen is None:
+        return xf, vf
+    time, comps = seen
+    for i, (a, b, om) in enumerate(comps):
+        if not om > 0.0:
+            continue
+        e = [0.0, 0.0, 0.0]; e[i] = 1.0
+        m = disturbance_rates(inp["phi"], inp["theta"], e)
+        proj = -s0 * m[1] + c0 * m[2]
+        w2 = om * om
+        if math.sqrt(a * a + b * b) * abs(proj) / w2 < gate:
+            sn = math.sin(om * time); cs = math.cos(om * time)
+            xf += proj * (a * sn + b * cs) / w2
+            vf += proj * (a * cs - b * sn) / om
+    return xf, vf
+
+
+def step(P, st, inp, h, seen=None):
     """One communication step. inp: dict phi, theta, psi, p, q, r, alpha,
-    phi_ref, theta_ref, psi_ref. Returns tau1, tau2 (held over [t, t+h)),
-    the new internal state and diagnostics."""
+    phi_ref, theta_ref, psi_ref; seen: Identifier.prediction(now) or None. Returns tau1, tau2
+    (held over [t, t+h)), the new internal state and diagnostics."""
     P = P.at_step(h)
     n = st.copy()
     p = inp["p"]; q = inp["q"]; r = inp["r"]; al = inp["alpha"]
@@ -352,6 +519,7 @@ def step(P, st, inp, h):
         Au = 0.25 * P.k_hold * P.k_hold * (ey * ca + ez * sa) - P.k_hold * (q * ca + r * sa)
 
     # ---- (L14)/(L15) tau1 --------------------------------------------------------
+    xf = 0.0                                        # (L23) HOLD's forced swing across v
     if n.mode == MODE_ORIENT:
         # e_a = alpha - alpha_d,  alpha_d' = -p + nu:  e_a'' = (2 k1 - 2 k4) tau1 (+ 2 w1)
         e_a = ah - n.alpha_d
@@ -378,8 +546,10 @@ def step(P, st, inp, h):
         # free of the dither's swing and without lag. v across it: body angle alpha + kap1 chi + pi/2
         e_a = ah - n.alpha_d
         s0 = math.sin(al + kap1 * chi); c0 = math.cos(al + kap1 * chi)
-        p_perp = P.hold_kp_across * (-ey * s0 + ez * c0)
-        d_perp = P.hold_kd_across * (-q * s0 + r * c0)
+        # (L23) the tilt across v is held on the identified disturbance's forced swing
+        xf, vf = forced_swing(seen, inp, s0, c0, P.swing_gate)
+        p_perp = P.hold_kp_across * (-ey * s0 + ez * c0 - xf)
+        d_perp = P.hold_kd_across * (-q * s0 + r * c0 + vf)
         a_perp = p_perp - d_perp
         # (L18) in-phase dither: roll chi_d = b sin(phase) turns u by 0.70 b sin(phase) (F2);
         # tau2 adds A sin(phase): mean push across u A 0.70 b / 2
@@ -413,7 +583,7 @@ def step(P, st, inp, h):
     n.tau1_prev = tau1
     gate = 1.0
 
-    diag = {"mode": n.mode, "Sy": Sy, "Sz": Sz, "s1": s1, "gamma": gam, "chi": chi,
+    diag = {"mode": n.mode, "swing": xf, "Sy": Sy, "Sz": Sz, "s1": s1, "gamma": gam, "chi": chi,
             "e_a": e_a, "alpha_d": n.alpha_d, "Ay": Ay, "Az": Az, "gate": gate,
             "dalpha_hat": dah}
     return tau1, tau2, n, diag

@@ -25,23 +25,29 @@ def disturbance(scale):
 def reference_loop(stop, h, tau1_max, tau2_max, dist=None, **tuning):
     P = ref.Params(k1=ind.K1, k2=ind.K2, k4=ind.K4, tau1_max=tau1_max, tau2_max=tau2_max, **tuning)
     st = ref.Internal(alpha0=0.0)
+    ident, cfg = ref.Identifier(), ref.IdConfig()
     z = np.array([*ind.START, 0, 0, 0, 0, 0], dtype=float)
     n = int(round(stop / h))
     out = np.zeros((n + 1, 6))
-    modes = []
+    modes, swings = [], []
     for i in range(n + 1):
         inp = dict(phi=z[0], theta=z[1], psi=z[2], p=z[3], q=z[4], r=z[5], alpha=z[7],
                    phi_ref=ind.TARGET[0], theta_ref=ind.TARGET[1], psi_ref=ind.TARGET[2])
-        # the FMU's first evaluation, before the master's first step, assumes 1 ms (FIRST_STEP)
-        tau1, tau2, st, diag = ref.step(P, st, inp, h if i > 0 else 1e-3)
+        # what the FMU's identifier has seen by its last doStep, evaluated now (L20)-(L23); the
+        # FMU's first evaluation, before the master's first step, assumes 1 ms (FIRST_STEP)
+        seen = ident.prediction(i * h) if P.swing_gate > 0.0 else None
+        tau1, tau2, st, diag = ref.step(P, st, inp, h if i > 0 else 1e-3, seen)
         out[i] = [i * h, z[0], z[1], z[2], tau1, tau2]
+        if P.swing_gate > 0.0 and i < n:  # fmi2DoStep shows the identifier this point
+            ident.observe(cfg, P.k1, P.k2, i * h, inp, tau1, tau2)
         modes.append(diag["mode"])
+        swings.append(diag["swing"])
         if i == n:
             break
         d = dist(i * h) if dist else (0.0, 0.0, 0.0)  # held over the step, as the master does
         z = ind.solve_ivp(lambda _, y: ind.rhs(y, tau1, tau2, d), (0, h), z, method="DOP853",
                           rtol=1e-12, atol=1e-13).y[:, -1]
-    return out, modes
+    return out, modes, np.array(swings)
 
 
 # The disturbed cases end in HOLD with the dither working against a disturbance (L16)-(L18), the
@@ -52,13 +58,15 @@ def reference_loop(stop, h, tau1_max, tau2_max, dist=None, **tuning):
     ((5.0, 10.0), 4.0, 0.3, 1e-3, 20.0), ((1e9, 1e9), 3.0, 0.0, 2e-2, None)])
 def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits, stop, scale, h, dither_acc):
     tuning = {} if dither_acc is None else {"dither_acc": dither_acc}
-    want, modes = reference_loop(stop, h, *limits, dist=disturbance(scale), **tuning)
+    want, modes, swings = reference_loop(stop, h, *limits, dist=disturbance(scale), **tuning)
     got = cosim.closed_loop(plant_fmu, controller_fmu, stop_time=stop, step=h, disturbance=disturbance(scale),
                             controller_start={"law": 2, "tau1_max": limits[0], "tau2_max": limits[1],
                                               **({} if dither_acc is None else {"law2_dither_acc": dither_acc})})
     assert len(set(modes)) >= 2, "the run should pass through more than one phase"
     if limits[0] > 1e8 or scale > 0.0:
         assert ref.MODE_HOLD in modes, "the run should reach the final hold"
+    if scale > 0.0:  # and the hold follows the identified swing (L20)-(L23), so that is compared too
+        assert np.max(np.abs(swings)) > 1e-4, np.max(np.abs(swings))
     for i, n in enumerate(["phi", "theta", "psi"]):
         assert np.max(np.abs(got[n] - want[:, 1 + i])) < 1e-6, n
     for i, n in enumerate(["tau1", "tau2"]):
