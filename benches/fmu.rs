@@ -7,7 +7,8 @@
 //!   (`State::substeps` + `State::advance`, no FMI layer) as a second reference.
 //! - controller, per law of the XML's `law` min..max: fmi2SetReal(7 inputs) + fmi2GetReal(tau1,
 //!   tau2) + fmi2DoStep; floor: one evaluation of eqs. (50)/(57) ([`spherical_hsmc::hsmc::law`]);
-//!   law 2 is read beside one evaluation of its own law (`law2::step`, memory carried).
+//!   law 2 is read beside one evaluation of its own law (`law2::step`, memory carried, and its
+//!   disturbance identifier's observation, fits amortized).
 //! - the closed loop of both FMUs, 10 s at 1 ms, instantiate to free.
 //!
 //! The libraries are target/release/lib{spherical_robot,hsmc_controller}.so, exactly what
@@ -22,7 +23,7 @@ use std::hint::black_box;
 use libloading::Library;
 use spherical_hsmc::fmi2::Values;
 use spherical_hsmc::hsmc::{law, Measurement, Params};
-use spherical_hsmc::law2;
+use spherical_hsmc::{identifier, law2};
 use spherical_hsmc::models::{hsmc_controller, spherical_robot};
 use spherical_hsmc::plant::{eq28, Gains, Inputs, SleeveModel, State};
 use std::ffi::{c_char, c_int, c_void, CString};
@@ -393,19 +394,26 @@ fn law_routine<'a>(meas: &'a [[f64; 7]], l: c_int) -> Routine<'a> {
 }
 
 /// One evaluation of law 2 (`law2::step`, src/law2.rs) with its memory carried from sample to
-/// sample, as the FMU does: law 2's own arithmetic, beside which its FMU figure is read.
+/// sample, and its disturbance identifier shown the sample (src/identifier.rs, a fit every 0.2 s
+/// amortized), as the FMU does: law 2's own arithmetic, beside which its FMU figure is read.
 fn law2_routine<'a>(meas: &'a [[f64; 7]]) -> Routine<'a> {
     let k = hsmc_controller::law2_params(&Values::from_start(&hsmc_controller::md::DESCRIPTION));
     let r = reference();
+    let cfg = identifier::Config::default();
     let mut memory = law2::Internal::new(meas[0][6]);
-    let mut i = 0;
+    let mut id = identifier::Identifier::new(&cfg);
+    let (mut i, mut t) = (0, 0.0);
     Box::new(move |iters| {
         let t0 = Instant::now();
         for _ in 0..iters {
-            let (out, next) = law2::step(&k, &memory, black_box(&measurement(&meas[i])), &r, 1e-3, None);
+            let m = measurement(&meas[i]);
+            let seen = id.prediction(t);
+            let (out, next) = law2::step(&k, &memory, black_box(&m), &r, 1e-3, seen.as_ref());
             black_box(out);
             memory = next;
+            id.observe(&cfg, [k.k1, k.k2], t, &m, [out.tau1, out.tau2]);
             i = if i + 1 == meas.len() { 0 } else { i + 1 };
+            t += 1e-3;
         }
         t0.elapsed()
     })

@@ -120,6 +120,10 @@ fn solve3(m: &[[f64; 3]; 3], y: &[f64; 3]) -> Option<[f64; 3]> {
 impl Identifier {
     /// An identifier that has seen nothing; its window is allocated here, once, for `cfg`.
     pub fn new(cfg: &Config) -> Self {
+        Self::empty(VecDeque::with_capacity(Self::capacity(cfg)))
+    }
+
+    fn empty(samples: VecDeque<[f64; 4]>) -> Self {
         Identifier {
             started: false,
             time: 0.0,
@@ -129,11 +133,24 @@ impl Identifier {
             tau1: 0.0,
             tau2: 0.0,
             alpha: 0.0,
-            samples: VecDeque::with_capacity(Self::capacity(cfg)),
+            samples,
             fitted: false,
             fit_time: 0.0,
             fit: [Sinusoid::default(); 3],
         }
+    }
+
+    /// Forgets everything seen (keeps the window's allocation): for a pause in the observations,
+    /// after which the open block and the window would mix two stretches of time.
+    pub fn reset(&mut self) {
+        let mut samples = std::mem::take(&mut self.samples);
+        samples.clear();
+        *self = Self::empty(samples);
+    }
+
+    /// Whether it has observed anything since it was made or reset.
+    pub fn has_started(&self) -> bool {
+        self.started
     }
 
     /// Number of samples held (at most window / block + 1).
@@ -371,6 +388,19 @@ mod tests {
         for s in id.samples.iter() {
             assert!(s[1..].iter().all(|d| d.abs() < 1e-9), "{s:?}");
         }
+    }
+
+    #[test]
+    fn reset_forgets_and_keeps_the_allocation() {
+        let mut id = run(|t| [0.0, 0.1 * (3.0 * t).sin(), 0.0], 1e-3, 5.0);
+        let cap = id.samples.capacity();
+        assert!(id.prediction(5.0).is_some());
+        id.reset();
+        assert!(id.is_empty() && id.prediction(5.0).is_none() && !id.has_started());
+        assert_eq!(id.samples.capacity(), cap);
+        let mut fresh = Identifier::new(&Config::default());
+        fresh.samples = id.samples.clone();
+        assert_eq!(id, fresh, "reset is new, but for the allocation");
     }
 
     #[test]

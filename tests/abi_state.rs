@@ -476,3 +476,31 @@ fn a_restored_state_brings_back_its_parameters_into_the_law() {
         assert_eq!(i.free_state(&mut s), OK);
     }
 }
+
+/// Law 2's disturbance identifier (src/identifier.rs) keeps a window of samples that grows to 4 s:
+/// a state taken after its first fits carries the window (the buffer is kilobytes longer than at
+/// the start), restores in a fresh instance and continues bit-identically through further fits.
+#[test]
+fn law2_identifier_window_round_trips() {
+    let law2 = |_: &Instance, c: &Instance| {
+        assert_eq!(c.set_integer(&[controller().vr("law")], &[2]), OK);
+    };
+    let mut l = Loop::with("identifier", law2);
+    let _ = l.run(10, H);
+    let early = serialized(&l.ctrl).len();
+    let _ = l.run(2990, H); // 3 s: the identifier has fitted 6 times
+    let t = l.t;
+    let (bp, bc) = (serialized(&l.plant), serialized(&l.ctrl));
+    assert!(bc.len() > early + 4000, "the window is in the state: {} bytes, {early} at the start", bc.len());
+    let first = l.run(600, H); // three more fits
+    let mut l2 = Loop::with("identifier-2", law2);
+    let (mut sp, mut sc) = (null_mut(), null_mut());
+    assert_eq!(l2.plant.deserialize(&bp, &mut sp), OK, "{:?}", l2.plant.logs());
+    assert_eq!(l2.ctrl.deserialize(&bc, &mut sc), OK, "{:?}", l2.ctrl.logs());
+    assert_eq!(l2.plant.set_state(sp), OK);
+    assert_eq!(l2.ctrl.set_state(sc), OK);
+    l2.t = t;
+    assert_eq!(l2.run(600, H), first);
+    assert_eq!(l2.plant.free_state(&mut sp), OK);
+    assert_eq!(l2.ctrl.free_state(&mut sc), OK);
+}

@@ -2,7 +2,8 @@
 //! no torque can push directly (F1), is brought back by the in-phase roll/tau2 dither alone,
 //! without leaving HOLD for a touch-up roll; with the dither switched off it stays; and while the
 //! sleeve drifts (u turning), the dither stays a smooth oscillation instead of switching at the
-//! sample rate; and it holds a constant disturbance across u.
+//! sample rate; and it holds a constant disturbance across u; and with its disturbance
+//! identifier it lets a disturbance's forced swing happen instead of fighting it (L20)-(L23).
 
 use spherical_hsmc::closed_loop::measure;
 use spherical_hsmc::law2::{self, Internal, Params, MODE_HOLD};
@@ -161,4 +162,86 @@ fn above_ten_ms_the_stretched_gains_still_reach_the_target_smoothly() {
     assert_eq!(params().at_step(0.01), params());
     assert_eq!(params().at_step(0.01 + 1e-15), params()); // a master's rounding of h
     assert_eq!(params().at_step(1e-3), params());
+}
+
+/// A HOLD against d = (0, 0, D3 sin(w t)) that starts with the sleeve across the disturbance (u
+/// along body y, d3 pushing mostly along body z at phi = theta = 0): the largest angle error over
+/// the last 2 s of `t_end`, with the identifier (L20)-(L23) when `gate` > 0.
+fn swing_run(gate: f64, d3: f64, f: f64, h: f64, t_end: f64) -> (f64, usize) {
+    use spherical_hsmc::identifier::{Config, Identifier};
+    let k = gains();
+    let pr = Params { swing_gate: gate, ..params() };
+    let cfg = Config::default();
+    let mut id = Identifier::new(&cfg);
+    let mut x = State::new([0.0; 3], [0.0; 3], 0.0, 0.0);
+    let mut mem = Internal { mode: MODE_HOLD, fresh: 0, ..Internal::new(0.0) };
+    let n = (t_end / h).round() as usize;
+    let (mut err, mut left) = (0.0f64, 0);
+    for i in 0..n {
+        let t = i as f64 * h;
+        let m = measure(&x);
+        let seen = if gate > 0.0 { id.prediction(t) } else { None };
+        let (out, next) = law2::step(&pr, &mem, &m, &[0.0; 3], h, seen.as_ref());
+        mem = next;
+        left += usize::from(out.mode != MODE_HOLD);
+        if gate > 0.0 {
+            id.observe(&cfg, [pr.k1, pr.k2], t, &m, [out.tau1, out.tau2]);
+        }
+        let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0, 0.0, d3 * (std::f64::consts::TAU * f * t).sin()] };
+        x = x.advance(&u, &k, h, x.substeps(&u, &k, h));
+        if t >= t_end - 2.0 {
+            err = x.euler.iter().fold(err, |a, e| a.max(e.abs()));
+        }
+    }
+    (err, left)
+}
+
+/// (L20)-(L23) A 1 Hz disturbance across u at the paper's bound D3 = 0.3 rad/s2 forces a swing of
+/// about 8 mrad; fought by the dither alone it carries the hold to the edge of the 0.02 rad band.
+/// With the identifier HOLD lets that swing happen and holds the rest: over the last 2 s of 8 s
+/// the error stays within half the band (without: 19 mrad at 1 ms, 14 mrad at 10 ms), and the run
+/// never leaves HOLD.
+#[test]
+fn the_hold_follows_an_identified_swing_instead_of_fighting_it() {
+    for h in [1e-3, 1e-2] {
+        let (fought, _) = swing_run(0.0, 0.3, 1.0, h, 8.0);
+        let (followed, left) = swing_run(0.015, 0.3, 1.0, h, 8.0);
+        eprintln!("h = {h}: fought {fought:.4} rad, followed {followed:.4} rad");
+        assert!(fought > 0.012, "h = {h}: without the identifier the error was only {fought}");
+        assert!(followed < 0.01, "h = {h}: {followed} with the identifier, {fought} without");
+        assert_eq!(left, 0, "h = {h}: left HOLD");
+    }
+}
+
+/// law2_swing_gate = 0 is law 2 without the identifier, bit for bit: the FMU model in the project's
+/// closed loop under a disturbance, against law2::step fed nothing.
+#[test]
+fn a_closed_gate_is_law_2_without_the_identifier() {
+    use spherical_hsmc::closed_loop::Scenario;
+    use spherical_hsmc::models::hsmc_controller::{law2_params, md::vr as cv};
+    fn d(t: f64) -> [f64; 3] {
+        [0.2 * (2.0 * t).sin(), 0.1 * (5.0 * t).cos(), 0.3 * (7.0 * t).sin()]
+    }
+    let mut sc = Scenario::paper(2, 1e-3, 8.0);
+    sc.controller[cv::law2_swing_gate] = 0.0;
+    (sc.controller[cv::tau1_max], sc.controller[cv::tau2_max]) = (5.0, 10.0);
+    sc.disturbance = d;
+    let got = sc.run().expect("closed loop");
+    let pr = law2_params(&sc.controller);
+    let target = [sc.controller[cv::phi_ref], sc.controller[cv::theta_ref], sc.controller[cv::psi_ref]];
+    let mut x = sc.start;
+    let mut mem = Internal::new(x.alpha);
+    for (i, s) in got.iter().enumerate() {
+        let m = measure(&x);
+        let (out, next) = law2::step(&pr, &mem, &m, &target, 1e-3, None);
+        mem = next;
+        assert_eq!((out.tau1.to_bits(), out.tau2.to_bits()), (s.u.tau1.to_bits(), s.u.tau2.to_bits()), "step {i}");
+        let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: d(s.t) };
+        x = x.advance(&u, &sc.plant, 1e-3, x.substeps(&u, &sc.plant, 1e-3));
+    }
+    assert!(got.len() > 3000);
+    // and with the gate open the same loop differs once HOLD has a fit to follow
+    sc.controller[cv::law2_swing_gate] = 0.015;
+    let open = sc.run().expect("closed loop");
+    assert!(open.iter().zip(&got).any(|(a, b)| a.u.tau2 != b.u.tau2));
 }

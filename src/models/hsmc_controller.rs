@@ -212,9 +212,14 @@ impl Model for HsmcController {
                 (pr.stretches(h), pr.h_design, pr.k1, pr.k2, pr.swing_gate > 0.0)
             };
             // (L20) the identifier sees this point's measurement and the torques held from it;
-            // with nothing to follow (law2_swing_gate = 0) it is left idle
-            if let (Some(id), true) = (self.identifier.as_mut(), follow) {
-                id.observe(&identifier::Config::default(), [k1, k2], time, &measurement(v), [v[vr::tau1], v[vr::tau2]]);
+            // with nothing to follow (law2_swing_gate = 0) it is idle, and starts afresh when the
+            // gate is opened again (its window would otherwise span the pause)
+            if let Some(id) = self.identifier.as_mut() {
+                if follow {
+                    id.observe(&identifier::Config::default(), [k1, k2], time, &measurement(v), [v[vr::tau1], v[vr::tau2]]);
+                } else if id.has_started() {
+                    id.reset();
+                }
             }
             self.clock = time + h;
             if !self.coarse_step_logged && stretched {
