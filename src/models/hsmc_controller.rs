@@ -254,4 +254,33 @@ mod tests {
         };
         assert_eq!(law2_params(&v), plant_and_limits);
     }
+
+    /// A state read back with an identifier window longer than the identifier ever keeps (a
+    /// forged buffer with a matching CRC) is refused by fmi2DeSerializeFMUstate's decoder; the
+    /// same state with a window it could hold is read.
+    #[test]
+    fn a_state_with_an_overlong_identifier_window_is_refused() {
+        use crate::fmi2::snapshot::{Fsm, Snapshot};
+        let values = Values::from_start(&md::DESCRIPTION);
+        let m = Measurement { phi: 0.1, theta: 0.2, psi: 0.0, p: 0.0, q: 0.01, r: 0.0, alpha: 0.0 };
+        let fill = |cfg: &identifier::Config, steps: usize| {
+            let mut id = Identifier::new(cfg);
+            for i in 0..steps {
+                id.observe(cfg, [3.7, 2.67], i as f64 * 1e-3, &m, [0.0, 0.0]);
+            }
+            id
+        };
+        let snapshot = |id: Identifier| {
+            let mut model = HsmcController::new();
+            model.identifier = Some(id);
+            Snapshot { fsm: Fsm::StepComplete, time: 1.0, dirty: false, values: values.clone(), model }.encode().unwrap()
+        };
+        let cfg = identifier::Config::default();
+        assert!(Snapshot::<HsmcController>::decode(&snapshot(fill(&cfg, 6000))).is_ok());
+        // 1 ms blocks: 1000 samples in 1 s, where the default keeps at most 202
+        let forged = fill(&identifier::Config { block: 1e-3, ..cfg }, 1000);
+        assert!(forged.len() > 900);
+        let err = Snapshot::<HsmcController>::decode(&snapshot(forged)).err().expect("refused");
+        assert!(err.contains("does not fit"), "{err}");
+    }
 }
