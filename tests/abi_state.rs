@@ -126,12 +126,7 @@ fn serialized_state_round_trips_in_process() {
     let first = l.run(100, H);
 
     let mut l2 = Loop::new("serial-2");
-    let (mut sp, mut sc) = (null_mut(), null_mut());
-    assert_eq!(l2.plant.deserialize(&bp, &mut sp), OK, "{:?}", l2.plant.logs());
-    assert_eq!(l2.ctrl.deserialize(&bc, &mut sc), OK, "{:?}", l2.ctrl.logs());
-    assert_eq!(l2.plant.set_state(sp), OK);
-    assert_eq!(l2.ctrl.set_state(sc), OK);
-    l2.t = t;
+    let (mut sp, mut sc) = l2.restore(&bp, &bc, t);
     assert_eq!(l2.run(100, H), first);
     // Deserializing into an existing state of the instance overwrites it.
     let other = serialized(&l2.plant);
@@ -200,12 +195,7 @@ fn child_restores_serialized_state() {
     drop((p, c));
     // Same again inside a Loop (so the coupling code is the parent's).
     let mut l = Loop::new("child");
-    let (mut sp, mut sc) = (null_mut(), null_mut());
-    assert_eq!(l.plant.deserialize(&bp, &mut sp), OK);
-    assert_eq!(l.ctrl.deserialize(&bc, &mut sc), OK);
-    assert_eq!(l.plant.set_state(sp), OK);
-    assert_eq!(l.ctrl.set_state(sc), OK);
-    l.t = t;
+    let _ = l.restore(&bp, &bc, t);
     let out: Vec<String> = l.run(CHILD_STEPS, H).concat().iter().map(|b| b.to_string()).collect();
     std::fs::write(dir.join("outputs"), out.join("\n")).unwrap();
 }
@@ -494,12 +484,7 @@ fn law2_identifier_window_round_trips() {
     assert!(bc.len() > early + 4000, "the window is in the state: {} bytes, {early} at the start", bc.len());
     let first = l.run(600, H); // three more fits
     let mut l2 = Loop::with("identifier-2", law2);
-    let (mut sp, mut sc) = (null_mut(), null_mut());
-    assert_eq!(l2.plant.deserialize(&bp, &mut sp), OK, "{:?}", l2.plant.logs());
-    assert_eq!(l2.ctrl.deserialize(&bc, &mut sc), OK, "{:?}", l2.ctrl.logs());
-    assert_eq!(l2.plant.set_state(sp), OK);
-    assert_eq!(l2.ctrl.set_state(sc), OK);
-    l2.t = t;
+    let (mut sp, mut sc) = l2.restore(&bp, &bc, t);
     assert_eq!(l2.run(600, H), first);
     assert_eq!(l2.plant.free_state(&mut sp), OK);
     assert_eq!(l2.ctrl.free_state(&mut sc), OK);

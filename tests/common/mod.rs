@@ -773,6 +773,18 @@ impl Loop {
     pub fn run(&mut self, n: usize, h: f64) -> Vec<Vec<u64>> {
         (0..n).map(|_| self.step(h)).collect()
     }
+
+    /// Restores serialized states of both instances (fmi2DeSerializeFMUstate + fmi2SetFMUstate)
+    /// taken at time `t`; returns the two states, for the caller to free.
+    pub fn restore(&mut self, plant: &[u8], ctrl: &[u8], t: f64) -> (FmuState, FmuState) {
+        let (mut sp, mut sc) = (std::ptr::null_mut(), std::ptr::null_mut());
+        assert_eq!(self.plant.deserialize(plant, &mut sp), OK, "{:?}", self.plant.logs());
+        assert_eq!(self.ctrl.deserialize(ctrl, &mut sc), OK, "{:?}", self.ctrl.logs());
+        assert_eq!(self.plant.set_state(sp), OK);
+        assert_eq!(self.ctrl.set_state(sc), OK);
+        self.t = t;
+        (sp, sc)
+    }
 }
 
 /// Reads VmRSS (resident set size) of this process in KiB.
