@@ -50,6 +50,12 @@ pub struct Measurement {
     pub alpha: f64,
 }
 
+/// A measured angle's difference wrapped to [-pi, pi) (for the sleeve angle alpha, which laws and
+/// observers compare across its wraps).
+pub fn wrap_pi(x: f64) -> f64 {
+    x - std::f64::consts::TAU * ((x + std::f64::consts::PI) / std::f64::consts::TAU).floor()
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Output {
     pub tau1: f64,

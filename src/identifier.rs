@@ -18,11 +18,11 @@
 //! Written for a line-by-line mirror in tests/python/law2_reference.py (the same operations in the
 //! same order, so that both pick the same frequency).
 
-use crate::hsmc::Measurement;
+use crate::hsmc::{wrap_pi, Measurement};
 use crate::plant::disturbance_from_rates;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 /// The identifier's settings (s, Hz). Defaults: measured on the in-process loop, docs/law2.md.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -90,11 +90,6 @@ pub struct Identifier {
     fit: [Sinusoid; 3],
 }
 
-/// Wraps to [-pi, pi).
-fn wrap_pi(x: f64) -> f64 {
-    x - TAU * ((x + PI) / TAU).floor()
-}
-
 fn det3(m: &[[f64; 3]; 3]) -> f64 {
     m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
         + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
@@ -153,7 +148,7 @@ impl Identifier {
         self.started
     }
 
-    /// Number of samples held (at most window / block + 1).
+    /// Number of samples held (at most `window / block + 1` between observations).
     pub fn len(&self) -> usize {
         self.samples.len()
     }
@@ -170,7 +165,7 @@ impl Identifier {
     /// Whether this could be an identifier's memory under `cfg` (for a state read back from a
     /// buffer): a window no longer than it can be, finite times.
     pub fn is_plausible(&self, cfg: &Config) -> bool {
- self.samples.len() <= Self::capacity(cfg) && self.time.is_finite() && self.fit_time.is_finite() && self.block_start.is_finite()
+        self.samples.len() <= Self::capacity(cfg) && self.time.is_finite() && self.fit_time.is_finite() && self.block_start.is_finite()
     }
 
     /// Observes the measurement `m` at `time`, with [tau1, tau2] the torques applied from now

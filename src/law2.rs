@@ -17,7 +17,7 @@
 //! A sampled-data law: [`step`] is evaluated once per communication point with the time since the
 //! previous one; its whole memory is [`Internal`] (part of the FMU state).
 
-use crate::hsmc::Measurement;
+use crate::hsmc::{wrap_pi, Measurement};
 use crate::identifier::Prediction;
 use crate::plant::disturbance_rates;
 use serde::{Deserialize, Serialize};
@@ -204,11 +204,6 @@ pub struct Output {
     /// Tilt angle gamma (L2) and roll error chi (L4).
     pub gamma: f64,
     pub chi: f64,
-}
-
-/// Wraps to [-pi, pi).
-fn wrap_pi(x: f64) -> f64 {
-    x - TAU * ((x + PI) / TAU).floor()
 }
 
 /// x + k pi closest to `to`.
