@@ -18,6 +18,13 @@ Euler angles: |J^-1 e| <= 0.02, J the Euler-rate matrix of eq. (5) at the target
 window, aim) is a sparse linear programme for the smallest excess s over the band (s = 0:
 holdable).
 
+With --end the window ends later than the Monte Carlo's 10 s: a hold that must last. With --dither
+the across-u authority is not a fixed bound but bought with band, as a roll/push dither buys it
+((L18)): a dither whose push along u swings the tilt by s along u pushes across u by at most
+DITHER_GAIN s, and its roll swings the roll by ROLL_PER_SWING s; s >= 0 is a variable of every
+step, and the error plus these swings must stay in the band. (Favourable to the law: the whole of
+both torque budgets goes to the dither, and its mean push acts without the averaging delay.)
+
 With --arrivals (a montecarlo.csv) the window is [8, 10] s and the start is no longer free: each
 run starts from the plant state law 2 had reached at 8 s (recorded by the Monte Carlo), so the
 bound says what a better hold, even one that knew the disturbance to come, could still save from
@@ -34,13 +41,21 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 from scipy.optimize import linprog, minimize_scalar
-from scipy.sparse import coo_matrix, csr_matrix, vstack
+from scipy.sparse import coo_matrix, csr_matrix, hstack, vstack
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import montecarlo as mc  # noqa: E402  (study/, beside this file: the sampler and the bounds)
 
 SPIN = 2 * mc.K4 / mc.K1  # c' = (2 k4/k1) w1, F4
 END = 10.0  # s, the Monte Carlo's run length
+# (L18)'s dither at frequency w with push amplitude A along u and roll amplitude b: it swings the
+# tilt by s = A/w^2 along u and turns u by |1 + kappa| b (F2), so its mean push across u is
+# A |1 + kappa| b / 2. The roll needs b w^2 <= k1 tau1max and the push A <= k2 tau2max (issue 5's
+# 5 and 10 N.m), so per unit of along-u swing the push across u is at most
+# |1 + kappa| k1 tau1max / 2 and the roll swings by at least k1 tau1max / (k2 tau2max).
+KAPPA = 1 - 2 * mc.K4 / mc.K1  # F2
+DITHER_GAIN = abs(1 + KAPPA) * mc.K1 * 5.0 / 2  # 1/s2: 6.5
+ROLL_PER_SWING = mc.K1 * 5.0 / (mc.K2 * 10.0)  # 0.69
 AIMS = 24  # aims b0 tried over [0, pi) (u and -u are the same direction for tau2)
 FEASIBLE = 1e-6  # rad: an excess below this is holdable (LP tolerance)
 
@@ -70,10 +85,10 @@ def euler_to_body(phi, theta):
 
 
 class Window:
-    """The linear programme of one case over [t0, END] with step h, minus the aim's rows."""
+    """The linear programme of one case over [t0, end] with step h, minus the aim's rows."""
 
-    def __init__(self, case, t0, h, scale=1.0):
-        self.n = n = int(round((END - t0) / h))
+    def __init__(self, case, t0, h, scale=1.0, end=END):
+        self.n = n = int(round((end - t0) / h))
         phi, th = case["phi_ref"], case["theta_ref"]
         signal = mc.disturbance_signal(case, scale)
         quad = t0 + h * (np.arange(n)[:, None] + (np.arange(4)[None, :] + 0.5) / 4)  # 4 points per step
@@ -82,7 +97,7 @@ class Window:
         cc_int = np.concatenate([[0.0], np.cumsum((c_int[:-1] + 0.5 * w[:, 0] * h) * h)])
         self.turn = SPIN * 0.5 * (cc_int[:-1] + cc_int[1:])  # u's turn from w1 at the step midpoints
         self.mid = (np.arange(n) + 0.5) * h
-        j_inv = np.linalg.inv(euler_to_body(phi, th))  # eq. (5) at the target
+        self.j_inv = j_inv = np.linalg.inv(euler_to_body(phi, th))  # eq. (5) at the target
         # variables: e at n + 1 nodes (3 each), e' at the nodes, the acceleration per step, s
         ne = 3 * (n + 1)
         self.nv = nv = 2 * ne + 3 * n + 1
@@ -113,39 +128,55 @@ class Window:
         self.cost[-1] = 1.0
         self.bounds = [(None, None)] * (nv - 1) + [(0.0, None)]
 
-    def excess(self, b0, c0, authority, start=None):
+    def excess(self, b0, c0, authority, start=None, dither=False):
         """Smallest excess over the band with u aimed at b0 at t0 [rad]; inf if the LP fails.
-        `start` = (e, e') fixes the state at t0 (default: free)."""
-        n = self.n
-        bounds = self.bounds
+        `start` = (e, e') fixes the state at t0 (default: free). With `dither` the across-u
+        authority is bought with band (module docstring) and `authority` is not used."""
+        n, nv = self.n, self.nv
+        extra = n if dither else 0  # the dither's along-u swing s_k, one per step
+        bounds = list(self.bounds) + [(0.0, mc.TOL)] * extra
         if start is not None:
             ne = 3 * (n + 1)
-            bounds = list(bounds)
             for m in range(3):
                 bounds[m] = (start[0][m],) * 2
                 bounds[ne + m] = (start[1][m],) * 2
         beta = b0 + c0 * self.mid + self.turn
         ny, nz = -np.sin(beta), np.cos(beta)  # across u
         r = np.arange(n)
-        across = coo_matrix((np.concatenate([ny, nz, -ny, -nz]),
-                             (np.concatenate([r, r, r + n, r + n]), np.concatenate([self.acc_y, self.acc_z] * 2))),
-                            shape=(2 * n, self.nv))
-        res = linprog(self.cost, A_ub=vstack([self.a_band, across]).tocsr(),
-                      b_ub=np.concatenate([self.b_band, np.full(2 * n, authority)]),
-                      A_eq=self.a_eq, b_eq=self.b_eq, bounds=bounds, method="highs")
+        cols = np.concatenate([self.acc_y, self.acc_z] * 2)
+        rows = np.concatenate([r, r, r + n, r + n])
+        vals = np.concatenate([ny, nz, -ny, -nz])
+        a_band, a_eq = self.a_band, self.a_eq
+        if dither:  # |across . a_k| <= DITHER_GAIN s_k, and the swings need room in the band
+            cols = np.concatenate([cols, nv + r, nv + r])
+            rows = np.concatenate([rows, r, r + n])
+            vals = np.concatenate([vals, np.full(2 * n, -DITHER_GAIN)])
+            node = np.minimum(np.arange(n + 1), n - 1)  # node k's swing: that of step k (the last: n - 1)
+            room = (np.abs(np.outer(np.cos(beta), self.j_inv[:, 1]) + np.outer(np.sin(beta), self.j_inv[:, 2]))
+                    + ROLL_PER_SWING * np.abs(self.j_inv[:, 0]))[node]  # (n + 1, 3): per unit of s
+            band_rows = np.arange(6 * (n + 1))  # a_band's order: node, angle, sign
+            swing = coo_matrix((np.repeat(room.ravel(), 2), (band_rows, np.repeat(node, 6))), shape=(6 * (n + 1), n))
+            a_band = hstack([a_band, swing]).tocsr()
+            a_eq = hstack([a_eq, csr_matrix((a_eq.shape[0], n))]).tocsr()
+        across = coo_matrix((vals, (rows, cols)), shape=(2 * n, nv + extra))
+        res = linprog(np.concatenate([self.cost, np.zeros(extra)]), A_ub=vstack([a_band, across]).tocsr(),
+                      b_ub=np.concatenate([self.b_band, np.full(2 * n, 0.0 if dither else authority)]),
+                      A_eq=a_eq, b_eq=self.b_eq, bounds=bounds, method="highs")
         return float(res.fun) if res.status == 0 else math.inf
 
 
-def judge(case, t0, h, authority, scale):
-    """(smallest excess over all aims, share of the AIMS aims that hold) for one case and window."""
-    win = Window(case, t0, h, scale)
+def judge(case, t0, h, authority, scale, end=END, dither=False):
+    """(smallest excess over all aims, share of the AIMS aims that hold) for one case and window
+    [t0, end]; `dither`: the across-u authority bought with band instead of `authority`."""
+    win = Window(case, t0, h, scale, end)
     c0 = momentum_at(case, t0, scale)
     aims = np.arange(AIMS) * math.pi / AIMS
-    excess = np.array([win.excess(b, c0, authority) for b in aims])
+    excess = np.array([win.excess(b, c0, authority, dither=dither) for b in aims])
     best = float(excess.min())
     if best > FEASIBLE:  # refine around the best grid aim before calling the case out of reach
         b = aims[int(excess.argmin())]
-        r = minimize_scalar(lambda x: win.excess(x, c0, authority), bracket=(b - math.pi / AIMS, b, b + math.pi / AIMS),
+        r = minimize_scalar(lambda x: win.excess(x, c0, authority, dither=dither),
+                            bracket=(b - math.pi / AIMS, b, b + math.pi / AIMS),
                             options=dict(maxiter=40))
         best = min(best, float(r.fun))
     return best, float(np.mean(excess <= FEASIBLE))
@@ -221,9 +252,13 @@ def main(argv=None):
     ap.add_argument("--out", required=True, type=pathlib.Path)
     ap.add_argument("--runs", type=int, default=200, help="cases of the Monte Carlo sampler (the first N of its seed)")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--starts", default="8,6,4,2", help="window starts t0 [s], comma-separated (the window ends at 10 s)")
+    ap.add_argument("--starts", default="8,6,4,2", help="window starts t0 [s], comma-separated")
+    ap.add_argument("--end", type=float, default=END,
+                    help=f"end of every window [s] (default {END:g}, the Monte Carlo's run; later: a hold that must last)")
     ap.add_argument("--authority", type=float, default=0.021,
                     help="bound on the acceleration across u [rad/s2] (default: law 2's dither at its default cap)")
+    ap.add_argument("--dither", action="store_true",
+                    help="buy the authority across u with band, as a roll/push dither does, instead of --authority")
     ap.add_argument("--disturbance-scale", type=float, default=1.0)
     ap.add_argument("--amplitudes", choices=mc.AMPLITUDES, default="bound")
     ap.add_argument("--step", type=float, default=0.04, help="time step of the programme [s]")
@@ -231,15 +266,15 @@ def main(argv=None):
     ap.add_argument("--arrivals", type=pathlib.Path, default=None,
                     help="a montecarlo.csv: judge [8, 10] s from each run's state at 8 s instead of a free start "
                          "(the runs, their disturbances and scale then come from the CSV; --runs, --seed, --starts, "
-                         "--disturbance-scale and --amplitudes are not used)")
+                         "--end, --dither, --disturbance-scale and --amplitudes are not used)")
     a = ap.parse_args(argv)
     if a.arrivals is not None:
         return main_arrivals(a)
     starts = [float(s) for s in a.starts.split(",")]
-    if not all(0.0 <= s < END for s in starts) or not a.authority >= 0.0 or not a.step > 0.0:
-        raise SystemExit(f"hold_bound: need 0 <= each start < {END:g} s, authority >= 0 and step > 0")
+    if not all(0.0 <= s < a.end for s in starts) or not a.authority >= 0.0 or not a.step > 0.0:
+        raise SystemExit(f"hold_bound: need 0 <= each start < the end ({a.end:g} s), authority >= 0 and step > 0")
     cases = mc.sample_cases(a.runs, a.seed, amplitudes=a.amplitudes)
-    jobs = [(c, t0, a.step, a.authority, a.disturbance_scale) for t0 in starts for c in cases]
+    jobs = [(c, t0, a.step, a.authority, a.disturbance_scale, a.end, a.dither) for t0 in starts for c in cases]
     t_start = time.time()
     with ProcessPoolExecutor(max_workers=a.workers) as pool:
         results = list(pool.map(_job, jobs, chunksize=8))
@@ -249,18 +284,21 @@ def main(argv=None):
         f.write("case,t0,excess,aims_that_hold,d1_freq,d2_freq,d3_freq\n")
         for (c, t0, *_), (best, share) in zip(jobs, results):
             f.write(f"{c['case']},{t0:g},{best:.3e},{share:.4f},{c['d1_freq']:.4f},{c['d2_freq']:.4f},{c['d3_freq']:.4f}\n")
-    lines = [f"# What any law could hold over the end of a run (issue 5 (c))", "",
+    authority = (f"across-u authority bought with band by a dither (at most {DITHER_GAIN:.2f} rad/s2 per rad of "
+                 f"along-u swing, {ROLL_PER_SWING:.2f} rad of roll swing per rad)" if a.dither
+                 else f"across-u authority {a.authority:g} rad/s2")
+    lines = ["# What any law could hold over the end of a run (issue 5 (c))", "",
              f"{a.runs} cases of the Monte Carlo sampler (seed {a.seed}), disturbances at {a.disturbance_scale:g} x the "
-             f"paper's bounds ({a.amplitudes}), across-u authority {a.authority:g} rad/s2, programme step "
+             f"paper's bounds ({a.amplitudes}), {authority}, programme step "
              f"{a.step * 1e3:g} ms; wall time {wall:.0f} s. Model and assumptions: study/hold_bound.py, "
-             "docs/law2.md section 7. Out of reach: no state at t0 and no aim keeps the band to 10 s.", "",
+             f"docs/law2.md section 7. Out of reach: no state at t0 and no aim keeps the band to {a.end:g} s.", "",
              "| window | out of reach of any law | cases where every aim holds | median share of aims that hold |",
              "|---|---|---|---|"]
     for i, t0 in enumerate(starts):
         part = results[i * len(cases):(i + 1) * len(cases)]
         excess = np.array([r[0] for r in part])
         share = np.array([r[1] for r in part])
-        lines.append(f"| {t0:g} - {END:g} s | {100 * np.mean(excess > FEASIBLE):.1f} % | "
+        lines.append(f"| {t0:g} - {a.end:g} s | {100 * np.mean(excess > FEASIBLE):.1f} % | "
                      f"{100 * np.mean(share == 1.0):.1f} % | {100 * np.median(share):.0f} % |")
         print(lines[-1])
     (a.out / "hold_bound.md").write_text("\n".join(lines) + "\n")

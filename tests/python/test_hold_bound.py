@@ -56,6 +56,35 @@ def test_the_study_writes_its_table_and_refuses_bad_windows(tmp_path):
             hb.main(["--out", str(tmp_path)] + bad)
 
 
+def test_a_hold_that_must_last_is_harder_than_the_last_2_s(tmp_path):
+    # d3 at half its bound and 0.1 Hz, u across it: the dither's 0.021 rad/s2 and a placed start
+    # ride out 8-10 s, not longer; a longer window holds every constraint of a shorter one
+    case = slow_d3_only(d3_amp=0.5)
+    excess = [hb.Window(case, 8.0, 0.02, end=end).excess(0.0, 0.0, 0.021) for end in (10.0, 12.0, 20.0)]
+    assert excess[0] <= hb.FEASIBLE < excess[1] <= excess[2]  # measured 0, 72, 248 mrad
+    hb.main(["--out", str(tmp_path), "--runs", "2", "--starts", "8", "--end", "12", "--workers", "1"])
+    assert "| 8 - 12 s |" in (tmp_path / "hold_bound.md").read_text()
+    with pytest.raises(SystemExit, match="hold_bound"):
+        hb.main(["--out", str(tmp_path), "--starts", "12", "--end", "12"])
+
+
+def test_a_dither_buys_authority_across_u_with_band(tmp_path):
+    # 0.09 rad/s2 at 0.1 Hz across u over 8-20 s: beyond a fixed 0.021, within what a dither can buy
+    win = hb.Window(slow_d3_only(d3_amp=0.3), 8.0, 0.02, end=20.0)
+    assert win.excess(0.0, 0.0, 0.021) > 0.1  # measured 112 mrad
+    assert win.excess(0.0, 0.0, 0.0, dither=True) <= hb.FEASIBLE
+    # never more than the whole band's worth of authority, never less than none
+    win = hb.Window(slow_d3_only(d3_amp=0.9), 8.0, 0.02, end=16.0)
+    none, dither, whole = (win.excess(0.0, 0.0, 0.0), win.excess(0.0, 0.0, 0.0, dither=True),
+                           win.excess(0.0, 0.0, hb.DITHER_GAIN * 0.02))
+    assert none > dither >= whole - 1e-9 and dither > hb.FEASIBLE  # measured 436, 135, 135 mrad
+    # a push along u needs no dither, and a dither left at zero costs no band
+    along = hb.Window(slow_d3_only(d3_amp=0.3), 8.0, 0.02, end=20.0)
+    assert along.excess(math.pi / 2, 0.0, 0.0, dither=True) <= hb.FEASIBLE
+    hb.main(["--out", str(tmp_path), "--runs", "2", "--starts", "8", "--end", "12", "--dither", "--workers", "1"])
+    assert "bought with band" in (tmp_path / "hold_bound.md").read_text()
+
+
 def arrived(case, **state):
     """A Monte Carlo row for --arrivals: the case, the scale, and the plant's state at 8 s (at the
     target and at rest unless given)."""

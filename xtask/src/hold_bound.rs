@@ -12,12 +12,18 @@ pub struct Options {
     /// Seed of the Monte Carlo sampler.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Window starts t0 [s], comma-separated; each window ends at 10 s.
+    /// Window starts t0 [s], comma-separated; each window ends at --end.
     #[arg(long, default_value = "8,6,4,2")]
     starts: String,
+    /// End of every window [s]: the Monte Carlo's 10 s, or later for a hold that must last.
+    #[arg(long, default_value_t = 10.0)]
+    end: f64,
     /// Bound on the acceleration across u [rad/s2] (default: law 2's dither at its default cap).
     #[arg(long, default_value_t = 0.021)]
     authority: f64,
+    /// Buy the authority across u with band, as a roll/push dither does, instead of --authority.
+    #[arg(long)]
+    dither: bool,
     /// Disturbance amplitudes as a fraction of the paper's bounds.
     #[arg(long, default_value_t = 1.0)]
     disturbance_scale: f64,
@@ -37,7 +43,10 @@ pub fn run(o: &Options) -> Result<(), String> {
         .arg(target_dir().join("study"))
         .args(["--runs", &o.runs.to_string(), "--seed", &o.seed.to_string(), "--starts", &o.starts])
         .args(["--authority", &o.authority.to_string(), "--disturbance-scale", &o.disturbance_scale.to_string()])
-        .args(["--amplitudes", &o.amplitudes]);
+        .args(["--amplitudes", &o.amplitudes, "--end", &o.end.to_string()]);
+    if o.dither {
+        cmd.arg("--dither");
+    }
     if let Some(path) = &o.arrivals {
         let csv = path.clone().unwrap_or_else(|| target_dir().join("study").join("montecarlo.csv"));
         cmd.arg("--arrivals").arg(csv);
