@@ -20,10 +20,11 @@ holdable).
 
 With --end the window ends later than the Monte Carlo's 10 s: a hold that must last. With --dither
 the across-u authority is not a fixed bound but bought with band, as a roll/push dither buys it
-((L18)): a dither whose push along u swings the tilt by s along u pushes across u by at most
-DITHER_GAIN s, and its roll swings the roll by ROLL_PER_SWING s; s >= 0 is a variable of every
-step, and the error plus these swings must stay in the band. (Favourable to the law: the whole of
-both torque budgets goes to the dither, and its mean push acts without the averaging delay.)
+((L18)): the dither's swing of the tilt along u, s, and of the roll, b, are variables of every
+step, its push across u is at most PUSH_PER_SWING s and at most PUSH_PER_ROLL b (together exactly
+what some frequency and amplitudes within the torque limits can give), and the error plus both
+swings must stay in the band. (Favourable to the law: the whole of both torque budgets goes to
+the dither, and its mean push acts at once, without averaging over a period.)
 
 With --arrivals (a montecarlo.csv) the window is [8, 10] s and the start is no longer free: each
 run starts from the plant state law 2 had reached at 8 s (recorded by the Monte Carlo), so the
@@ -50,12 +51,12 @@ SPIN = 2 * mc.K4 / mc.K1  # c' = (2 k4/k1) w1, F4
 END = 10.0  # s, the Monte Carlo's run length
 # (L18)'s dither at frequency w with push amplitude A along u and roll amplitude b: it swings the
 # tilt by s = A/w^2 along u and turns u by |1 + kappa| b (F2), so its mean push across u is
-# A |1 + kappa| b / 2. The roll needs b w^2 <= k1 tau1max and the push A <= k2 tau2max (issue 5's
-# 5 and 10 N.m), so per unit of along-u swing the push across u is at most
-# |1 + kappa| k1 tau1max / 2 and the roll swings by at least k1 tau1max / (k2 tau2max).
+# a = A |1 + kappa| b / 2. Some w gives a from swings s and b within the torque limits (the roll
+# b w^2 <= k1 tau1max, the push A <= k2 tau2max; issue 5's 5 and 10 N.m) exactly when
+# a <= |1 + kappa| k1 tau1max s / 2 and a <= |1 + kappa| k2 tau2max b / 2.
 KAPPA = 1 - 2 * mc.K4 / mc.K1  # F2
-DITHER_GAIN = abs(1 + KAPPA) * mc.K1 * 5.0 / 2  # 1/s2: 6.5
-ROLL_PER_SWING = mc.K1 * 5.0 / (mc.K2 * 10.0)  # 0.69
+PUSH_PER_SWING = abs(1 + KAPPA) * mc.K1 * 5.0 / 2  # 1/s2: 6.5
+PUSH_PER_ROLL = abs(1 + KAPPA) * mc.K2 * 10.0 / 2  # 1/s2: 9.3
 AIMS = 24  # aims b0 tried over [0, pi) (u and -u are the same direction for tau2)
 FEASIBLE = 1e-6  # rad: an excess below this is holdable (LP tolerance)
 
@@ -133,7 +134,7 @@ class Window:
         `start` = (e, e') fixes the state at t0 (default: free). With `dither` the across-u
         authority is bought with band (module docstring) and `authority` is not used."""
         n, nv = self.n, self.nv
-        extra = n if dither else 0  # the dither's along-u swing s_k, one per step
+        extra = 2 * n if dither else 0  # the dither's swings s_k (tilt along u) and b_k (roll), per step
         bounds = list(self.bounds) + [(0.0, mc.TOL)] * extra
         if start is not None:
             ne = 3 * (n + 1)
@@ -147,20 +148,25 @@ class Window:
         rows = np.concatenate([r, r, r + n, r + n])
         vals = np.concatenate([ny, nz, -ny, -nz])
         a_band, a_eq = self.a_band, self.a_eq
-        if dither:  # |across . a_k| <= DITHER_GAIN s_k, and the swings need room in the band
-            cols = np.concatenate([cols, nv + r, nv + r])
-            rows = np.concatenate([rows, r, r + n])
-            vals = np.concatenate([vals, np.full(2 * n, -DITHER_GAIN)])
-            node = np.minimum(np.arange(n + 1), n - 1)  # node k's swing: that of step k (the last: n - 1)
-            room = (np.abs(np.outer(np.cos(beta), self.j_inv[:, 1]) + np.outer(np.sin(beta), self.j_inv[:, 2]))
-                    + ROLL_PER_SWING * np.abs(self.j_inv[:, 0]))[node]  # (n + 1, 3): per unit of s
-            band_rows = np.arange(6 * (n + 1))  # a_band's order: node, angle, sign
-            swing = coo_matrix((np.repeat(room.ravel(), 2), (band_rows, np.repeat(node, 6))), shape=(6 * (n + 1), n))
-            a_band = hstack([a_band, swing]).tocsr()
-            a_eq = hstack([a_eq, csr_matrix((a_eq.shape[0], n))]).tocsr()
-        across = coo_matrix((vals, (rows, cols)), shape=(2 * n, nv + extra))
+        n_across = 2 * n
+        if dither:  # |across . a_k| <= PUSH_PER_SWING s_k and <= PUSH_PER_ROLL b_k; the swings need room
+            cols = np.concatenate([cols, self.acc_y, self.acc_z, self.acc_y, self.acc_z,
+                                   nv + r, nv + r, nv + n + r, nv + n + r])
+            rows = np.concatenate([rows, r + 2 * n, r + 2 * n, r + 3 * n, r + 3 * n, r, r + n, r + 2 * n, r + 3 * n])
+            vals = np.concatenate([vals, ny, nz, -ny, -nz, np.full(2 * n, -PUSH_PER_SWING), np.full(2 * n, -PUSH_PER_ROLL)])
+            n_across = 4 * n
+            node = np.repeat(np.minimum(np.arange(n + 1), n - 1), 6)  # node k's swings: step k's (the last: n - 1)
+            along = np.abs(np.outer(np.cos(beta), self.j_inv[:, 1]) + np.outer(np.sin(beta), self.j_inv[:, 2]))
+            along = np.repeat(np.vstack([along, along[-1:]]).ravel(), 2)  # a_band's order: node, angle, sign
+            roll = np.tile(np.repeat(np.abs(self.j_inv[:, 0]), 2), n + 1)
+            band_rows = np.arange(6 * (n + 1))
+            swings = coo_matrix((np.concatenate([along, roll]), (np.tile(band_rows, 2), np.concatenate([node, n + node]))),
+                                shape=(6 * (n + 1), 2 * n))
+            a_band = hstack([a_band, swings]).tocsr()
+            a_eq = hstack([a_eq, csr_matrix((a_eq.shape[0], 2 * n))]).tocsr()
+        across = coo_matrix((vals, (rows, cols)), shape=(n_across, nv + extra))
         res = linprog(np.concatenate([self.cost, np.zeros(extra)]), A_ub=vstack([a_band, across]).tocsr(),
-                      b_ub=np.concatenate([self.b_band, np.full(2 * n, 0.0 if dither else authority)]),
+                      b_ub=np.concatenate([self.b_band, np.full(n_across, 0.0 if dither else authority)]),
                       A_eq=a_eq, b_eq=self.b_eq, bounds=bounds, method="highs")
         return float(res.fun) if res.status == 0 else math.inf
 
@@ -175,7 +181,8 @@ def judge(case, t0, h, authority, scale, end=END, dither=False):
     best = float(excess.min())
     if best > FEASIBLE:  # refine around the best grid aim before calling the case out of reach
         b = aims[int(excess.argmin())]
-        r = minimize_scalar(lambda x: win.excess(x, c0, authority, dither=dither),
+        # a programme the solver gives up on counts as 1 rad over, so the search never meets inf - inf
+        r = minimize_scalar(lambda x: min(win.excess(x, c0, authority, dither=dither), 1.0),
                             bracket=(b - math.pi / AIMS, b, b + math.pi / AIMS),
                             options=dict(maxiter=40))
         best = min(best, float(r.fun))
@@ -284,8 +291,8 @@ def main(argv=None):
         f.write("case,t0,excess,aims_that_hold,d1_freq,d2_freq,d3_freq\n")
         for (c, t0, *_), (best, share) in zip(jobs, results):
             f.write(f"{c['case']},{t0:g},{best:.3e},{share:.4f},{c['d1_freq']:.4f},{c['d2_freq']:.4f},{c['d3_freq']:.4f}\n")
-    authority = (f"across-u authority bought with band by a dither (at most {DITHER_GAIN:.2f} rad/s2 per rad of "
-                 f"along-u swing, {ROLL_PER_SWING:.2f} rad of roll swing per rad)" if a.dither
+    authority = (f"across-u authority bought with band by a dither (at most {PUSH_PER_SWING:.2f} rad/s2 per rad of "
+                 f"along-u swing and {PUSH_PER_ROLL:.2f} per rad of roll swing)" if a.dither
                  else f"across-u authority {a.authority:g} rad/s2")
     lines = ["# What any law could hold over the end of a run (issue 5 (c))", "",
              f"{a.runs} cases of the Monte Carlo sampler (seed {a.seed}), disturbances at {a.disturbance_scale:g} x the "

@@ -76,7 +76,7 @@ def test_a_dither_buys_authority_across_u_with_band(tmp_path):
     # never more than the whole band's worth of authority, never less than none
     win = hb.Window(slow_d3_only(d3_amp=0.9), 8.0, 0.02, end=16.0)
     none, dither, whole = (win.excess(0.0, 0.0, 0.0), win.excess(0.0, 0.0, 0.0, dither=True),
-                           win.excess(0.0, 0.0, hb.DITHER_GAIN * 0.02))
+                           win.excess(0.0, 0.0, hb.PUSH_PER_SWING * 0.02))
     assert none > dither >= whole - 1e-9 and dither > hb.FEASIBLE  # measured 436, 135, 135 mrad
     # a push along u needs no dither, and a dither left at zero costs no band
     along = hb.Window(slow_d3_only(d3_amp=0.3), 8.0, 0.02, end=20.0)
