@@ -149,26 +149,34 @@ class Window:
         vals = np.concatenate([ny, nz, -ny, -nz])
         a_band, a_eq = self.a_band, self.a_eq
         n_across = 2 * n
-        if dither:  # |across . a_k| <= PUSH_PER_SWING s_k and <= PUSH_PER_ROLL b_k; the swings need room
-            cols = np.concatenate([cols, self.acc_y, self.acc_z, self.acc_y, self.acc_z,
-                                   nv + r, nv + r, nv + n + r, nv + n + r])
-            rows = np.concatenate([rows, r + 2 * n, r + 2 * n, r + 3 * n, r + 3 * n, r, r + n, r + 2 * n, r + 3 * n])
-            vals = np.concatenate([vals, ny, nz, -ny, -nz, np.full(2 * n, -PUSH_PER_SWING), np.full(2 * n, -PUSH_PER_ROLL)])
+        if dither:  # |across . a_k| <= PUSH_PER_SWING s_k: the rows above, right-hand side 0
+            cols = np.concatenate([cols, nv + r, nv + r])
+            rows = np.concatenate([rows, r, r + n])
+            vals = np.concatenate([vals, np.full(2 * n, -PUSH_PER_SWING)])
+            # and <= PUSH_PER_ROLL b_k: the same rows again
+            cols = np.concatenate([cols, cols[:4 * n], nv + n + r, nv + n + r])
+            rows = np.concatenate([rows, rows[:4 * n] + 2 * n, r + 2 * n, r + 3 * n])
+            vals = np.concatenate([vals, vals[:4 * n], np.full(2 * n, -PUSH_PER_ROLL)])
             n_across = 4 * n
-            node = np.repeat(np.minimum(np.arange(n + 1), n - 1), 6)  # node k's swings: step k's (the last: n - 1)
-            along = np.abs(np.outer(np.cos(beta), self.j_inv[:, 1]) + np.outer(np.sin(beta), self.j_inv[:, 2]))
-            along = np.repeat(np.vstack([along, along[-1:]]).ravel(), 2)  # a_band's order: node, angle, sign
-            roll = np.tile(np.repeat(np.abs(self.j_inv[:, 0]), 2), n + 1)
-            band_rows = np.arange(6 * (n + 1))
-            swings = coo_matrix((np.concatenate([along, roll]), (np.tile(band_rows, 2), np.concatenate([node, n + node]))),
-                                shape=(6 * (n + 1), 2 * n))
-            a_band = hstack([a_band, swings]).tocsr()
+            a_band = hstack([a_band, self.swings_in_band(beta)]).tocsr()
             a_eq = hstack([a_eq, csr_matrix((a_eq.shape[0], 2 * n))]).tocsr()
         across = coo_matrix((vals, (rows, cols)), shape=(n_across, nv + extra))
         res = linprog(np.concatenate([self.cost, np.zeros(extra)]), A_ub=vstack([a_band, across]).tocsr(),
                       b_ub=np.concatenate([self.b_band, np.full(n_across, 0.0 if dither else authority)]),
                       A_eq=a_eq, b_eq=self.b_eq, bounds=bounds, method="highs")
         return float(res.fun) if res.status == 0 else math.inf
+
+    def swings_in_band(self, beta):
+        """The band rows' columns for the dither's swings (s_k, then b_k): at node k, an Euler
+        angle's share of step k's swing along u (the last node: the last step's) and of its roll."""
+        n = self.n
+        node = np.repeat(np.minimum(np.arange(n + 1), n - 1), 6)  # a_band's order: node, angle, sign
+        along = np.abs(np.outer(np.cos(beta), self.j_inv[:, 1]) + np.outer(np.sin(beta), self.j_inv[:, 2]))
+        along = np.repeat(np.vstack([along, along[-1:]]).ravel(), 2)
+        roll = np.tile(np.repeat(np.abs(self.j_inv[:, 0]), 2), n + 1)
+        band_rows = np.arange(6 * (n + 1))
+        return coo_matrix((np.concatenate([along, roll]), (np.tile(band_rows, 2), np.concatenate([node, n + node]))),
+                          shape=(6 * (n + 1), 2 * n))
 
 
 def judge(case, t0, h, authority, scale, end=END, dither=False):
