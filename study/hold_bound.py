@@ -48,15 +48,15 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 import montecarlo as mc  # noqa: E402  (study/, beside this file: the sampler and the bounds)
 
 SPIN = 2 * mc.K4 / mc.K1  # c' = (2 k4/k1) w1, F4
-END = 10.0  # s, the Monte Carlo's run length
+END = mc.STOP_TIME  # s, the Monte Carlo's run length
 # (L18)'s dither at frequency w with push amplitude A along u and roll amplitude b: it swings the
 # tilt by s = A/w^2 along u and turns u by |1 + kappa| b (F2), so its mean push across u is
 # a = A |1 + kappa| b / 2. Some w gives a from swings s and b within the torque limits (the roll
-# b w^2 <= k1 tau1max, the push A <= k2 tau2max; issue 5's 5 and 10 N.m) exactly when
+# b w^2 <= k1 tau1max, the push A <= k2 tau2max; the Monte Carlo's limits) exactly when
 # a <= |1 + kappa| k1 tau1max s / 2 and a <= |1 + kappa| k2 tau2max b / 2.
 KAPPA = 1 - 2 * mc.K4 / mc.K1  # F2
-PUSH_PER_SWING = abs(1 + KAPPA) * mc.K1 * 5.0 / 2  # 1/s2: 6.5
-PUSH_PER_ROLL = abs(1 + KAPPA) * mc.K2 * 10.0 / 2  # 1/s2: 9.3
+PUSH_PER_SWING = abs(1 + KAPPA) * mc.K1 * mc.TAU1_MAX / 2  # 1/s2: 6.5
+PUSH_PER_ROLL = abs(1 + KAPPA) * mc.K2 * mc.TAU2_MAX / 2  # 1/s2: 9.3
 AIMS = 24  # aims b0 tried over [0, pi) (u and -u are the same direction for tau2)
 FEASIBLE = 1e-6  # rad: an excess below this is holdable (LP tolerance)
 

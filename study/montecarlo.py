@@ -27,6 +27,8 @@ sys.path.insert(0, str(ROOT / "python"))
 D_BOUNDS = (0.2, 0.1, 0.3)  # paper Section 6: D1, D2, D3
 K1, K2, K4 = 1 / 0.27, 1 / (0.27 + 0.105), 1 / (0.03 + 0.17)  # eq. (26), the plant's estimated inertias (findings.md)
 TOL = 0.02  # rad, settled band (primary criterion)
+TAU1_MAX, TAU2_MAX = 5.0, 10.0  # N.m, issue 5 (b) and (c): the torque limits the runs use by default
+STOP_TIME = 10.0  # s, the length of a run by default
 DEADLINE = 8.0  # s, issue 5 (c)
 #: the plant's state a run keeps at the deadline, as columns at_deadline_<name> (study/hold_bound.py
 #: --arrivals asks what a law could hold from there)
@@ -207,9 +209,9 @@ def main(argv=None):
     ap.add_argument("--runs", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--law", type=int, default=2)
-    ap.add_argument("--tau1-max", type=float, default=5.0)
-    ap.add_argument("--tau2-max", type=float, default=10.0)
-    ap.add_argument("--stop-time", type=float, default=10.0)
+    ap.add_argument("--tau1-max", type=float, default=TAU1_MAX)
+    ap.add_argument("--tau2-max", type=float, default=TAU2_MAX)
+    ap.add_argument("--stop-time", type=float, default=STOP_TIME)
     ap.add_argument("--step", type=float, default=1e-3)
     ap.add_argument("--k4-error", type=float, default=0.0,
                     help="law 2's k4 off by up to this fraction (uniform), like k1, k2 (default 0: exact)")
