@@ -142,7 +142,16 @@ def run_libcosim(ssp_path, info):
     return out
 
 
+def load_tbb():
+    """ecospy's library needs libtbb.so.12: take it from PyPI's tbb wheel in this venv (no system
+    package), loaded globally before ecospy is imported, as the README's ecos example does."""
+    import ctypes
+    import sys
+    ctypes.CDLL(f"{sys.prefix}/lib/libtbb.so.12", mode=ctypes.RTLD_GLOBAL)
+
+
 def run_ecos(ssp_path, info):
+    load_tbb()
     from ecospy import EcosSimulation
 
     sim = EcosSimulation(ssp_path=os.path.abspath(ssp_path), step_size=info.step_size)

@@ -169,6 +169,7 @@ def test_master_matches_direct_loop_in_its_schedule(master, variant, ssp, ssp_ot
 def test_bindings_reach_the_controller(master, ssp_other):
     info = M.SspInfo(ssp_other)
     if master == "ecos":
+        M.load_tbb()
         from ecospy import EcosSimulation
 
         sim = EcosSimulation(ssp_path=os.path.abspath(ssp_other), step_size=info.step_size)

@@ -2,11 +2,12 @@
 //! (benches/fmu.rs, criterion), then the fmpy closed loop (benches/fmpy_loop.py) in the venv,
 //! which reads the Rust figures from target/criterion for the FMU share of its wall time.
 
-use crate::{cargo, fmu, python, run, target_dir};
+use crate::{fmu, python, run, setup, target_dir};
 
 pub fn bench(bench_args: &[String]) -> Result<(), String> {
-    let fmus = fmu::dist()?;
-    run(cargo().args(["bench", "--bench", "fmu", "--"]).args(bench_args))?;
+    setup::ensure(&[&setup::C_COMPILER])?;
     let py = python::venv()?;
+    let fmus = fmu::dist()?;
+    run(setup::dev_cargo(&py)?.args(["bench", "--bench", "fmu", "--"]).args(bench_args))?;
     run(python::script(&py, "benches/fmpy_loop.py", &fmus).arg("--criterion").arg(target_dir().join("criterion")))
 }

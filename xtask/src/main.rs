@@ -15,6 +15,7 @@ mod memcheck;
 mod montecarlo;
 mod python;
 mod reference;
+mod setup;
 mod ssp;
 
 use clap::{Parser, Subcommand};
@@ -100,12 +101,15 @@ fn main() -> ExitCode {
 }
 
 fn test(pytest_args: &[String]) -> Result<(), String> {
-    // The FMUs first: the Rust C-ABI tests load the packed FMUs from FMU_DIR.
-    let fmus = fmu::dist()?;
-    run(cargo().args(["test", "--workspace", "--all-targets"]).env("FMU_DIR", &fmus))?;
-    memcheck::memcheck(&fmus)?;
-    let refs = reference::write_all(&target_dir().join("reference"))?;
+    // What the machine lacks first, before any long build; then the venv, which also brings
+    // libclang for the importer's bindings.
+    setup::ensure(&[&setup::C_COMPILER, &setup::PYTHON_VENV, &setup::VALGRIND])?;
     let py = python::venv()?;
+    // The FMUs next: the Rust C-ABI tests load the packed FMUs from FMU_DIR.
+    let fmus = fmu::dist()?;
+    run(setup::dev_cargo(&py)?.args(["test", "--workspace", "--all-targets"]).env("FMU_DIR", &fmus))?;
+    memcheck::memcheck(&py, &fmus)?;
+    let refs = reference::write_all(&target_dir().join("reference"))?;
     crosscheck(&py, &fmus)?;
     let mut cmd = Command::new(&py);
     cmd.current_dir(root())
@@ -123,8 +127,8 @@ fn crosscheck(py: &Path, fmus: &Path) -> Result<(), String> {
 }
 
 fn study() -> Result<(), String> {
-    let fmus = fmu::dist()?;
     let py = python::venv()?;
+    let fmus = fmu::dist()?;
     crosscheck(&py, &fmus)?;
     let out = target_dir().join("study");
     for script in ["study/study.py", "study/law2_requirements.py"] {

@@ -1,15 +1,15 @@
 //! The C-ABI suites under valgrind memcheck: no invalid access, nothing definitely or indirectly
-//! lost. Run by `cargo xtask test` where valgrind is installed (CI installs it).
+//! lost. Run by `cargo xtask test`, which makes sure valgrind is there first (xtask/src/setup.rs).
 
-use crate::{cargo, run};
-use std::path::PathBuf;
+use crate::{run, setup};
+use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 /// The test binaries that drive the FMUs through the C ABI.
 const SUITES: &[&str] = &["abi_conformance", "abi_state", "abi_fuzz"];
 
-fn test_executables() -> Result<Vec<PathBuf>, String> {
-    let mut cmd = cargo();
+fn test_executables(py: &Path) -> Result<Vec<PathBuf>, String> {
+    let mut cmd = setup::dev_cargo(py)?;
     cmd.args(["test", "--no-run", "--message-format=json"]);
     for s in SUITES {
         cmd.args(["--test", s]);
@@ -32,12 +32,8 @@ fn test_executables() -> Result<Vec<PathBuf>, String> {
     Ok(exes)
 }
 
-pub fn memcheck(fmu_dir: &std::path::Path) -> Result<(), String> {
-    if Command::new("valgrind").arg("--version").output().is_err() {
-        eprintln!("xtask: valgrind is not installed: memcheck of the ABI suites SKIPPED");
-        return Ok(());
-    }
-    for exe in test_executables()? {
+pub fn memcheck(py: &Path, fmu_dir: &Path) -> Result<(), String> {
+    for exe in test_executables(py)? {
         let mut cmd = Command::new("valgrind");
         // "possibly lost" is left out: libtest's own main-thread handle shows up as one such
         // block (docs/guarantees.md); definite and indirect leaks and every access error count.

@@ -29,6 +29,7 @@ pub fn venv() -> Result<PathBuf, String> {
     if python.exists() && std::fs::read_to_string(&stamp).ok().as_deref() == Some(wanted.as_str()) {
         return Ok(python);
     }
+    crate::setup::ensure(&[&crate::setup::PYTHON_VENV])?;
     let base = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
     run(Command::new(&base).args(["-m", "venv", "--clear"]).arg(&venv))?;
     run(Command::new(&python).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", "-r"]).arg(&req))?;
