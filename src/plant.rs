@@ -229,8 +229,17 @@ impl State {
     /// One classic RK4 step of eq. (28) in quaternion form, inputs held, Euler angles updated.
     pub fn rk4(&self, u: &Inputs, k: &Gains, h: f64) -> State {
         let mut s = self.rk4_attitude(self.alpha.sin_cos(), u, k, h);
-        s.update_euler();
+        s.update_euler_from(&self.quat);
         s
+    }
+
+    /// [`State::update_euler`] unless the quaternion is still exactly `before` (the one the Euler
+    /// angles were last recovered from, or set with): at rest the angles then stay exactly as they
+    /// were, not moved by the 1-3 ulp of a quaternion round trip.
+    fn update_euler_from(&mut self, before: &[f64; 4]) {
+        if self.quat != *before {
+            self.update_euler();
+        }
     }
 
     /// Recovers the continuous Euler angles from the quaternion, nearest the last ones. Correct as
@@ -256,7 +265,10 @@ impl State {
         let (q, w, z, sc) = at(&k3, h);
         let k4 = Self::deriv(&q, &w, z, sc, u, k);
         let s = h / 6.0;
-        let quat = (q0 + (k1.quat + k2.quat * 2.0 + k3.quat * 2.0 + k4.quat) * s).normalize();
+        let quat = q0 + (k1.quat + k2.quat * 2.0 + k3.quat * 2.0 + k4.quat) * s;
+        // A body at rest (every stage's q' exactly zero) keeps its quaternion to the bit;
+        // renormalizing it would move it by an ulp.
+        let quat = if quat == q0 { q0 } else { quat.normalize() };
         let omega = w0 + (k1.omega + k2.omega * 2.0 + k3.omega * 2.0 + k4.omega) * s;
         State {
             quat: [quat.w, quat.i, quat.j, quat.k],
@@ -273,10 +285,12 @@ impl State {
     pub fn advance(&self, u: &Inputs, k: &Gains, h: f64, n: u64) -> State {
         let hs = h / n as f64;
         let mut s = *self;
+        let mut recovered_at = self.quat;
         for i in 1..=n {
             s = s.rk4_attitude(s.alpha.sin_cos(), u, k, hs);
             if i % EULER_EVERY == 0 || i == n {
-                s.update_euler();
+                s.update_euler_from(&recovered_at);
+                recovered_at = s.quat;
             }
         }
         s

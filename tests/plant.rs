@@ -163,3 +163,20 @@ fn the_disturbance_map_inverts() {
         }
     }
 }
+
+#[test]
+fn a_body_at_rest_stays_exactly_where_it_is() {
+    // Zero inputs and zero rates are an exact equilibrium of eq. (28): the angles must not move by
+    // even an ulp (the quaternion round trip used to shift theta and psi by 1-3 ulp).
+    let k = gains(SleeveModel::Published);
+    for euler in [[PI / 2.0, PI / 4.0, PI / 4.0], [0.3, -1.2, 7.0], [-2.0, 0.1, -0.4]] {
+        let start = State::new(euler, [0.0; 3], 0.0, 0.25);
+        let mut s = start;
+        for n in [1, 3, 250] {
+            s = s.advance(&Inputs::default(), &k, 1e-3, n);
+            assert_eq!(s.euler, euler, "after a step of {n} substeps");
+            assert_eq!(s.rk4(&Inputs::default(), &k, 1e-3).euler, euler);
+        }
+        assert_eq!(s, start);
+    }
+}

@@ -139,3 +139,22 @@ def test_printed_law_does_not_reach_the_target(reference_dir):
         ref = np.genfromtxt(reference_dir / f"closed_loop_law{law}.csv", delimiter=",", names=True)
         err = [abs(ref[n][-1] - t) for n, t in zip(["phi", "theta", "psi"], ind.TARGET)]
         assert max(err) > 0.5, (law, err)
+
+
+def test_the_plant_at_rest_stays_exactly_at_rest(plant_fmu):
+    """Zero torques, zero disturbances and zero rates are an exact equilibrium of eq. (28): after
+    a thousand 1 ms steps the angles are the start values to the bit (no quaternion round-trip ulp)."""
+    md = read_model_description(plant_fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    start = {v.name: float(v.start) for v in md.modelVariables if v.name in ("phi0", "theta0", "psi0")}
+    unit = cosim.Unit(plant_fmu, "rest")
+    try:
+        unit.fmu.setupExperiment(startTime=0.0)
+        unit.fmu.enterInitializationMode()
+        unit.fmu.exitInitializationMode()
+        for k in range(1000):
+            unit.fmu.doStep(k * 1e-3, 1e-3)
+        got = unit.fmu.getReal([vr["phi"], vr["theta"], vr["psi"]])
+    finally:
+        unit.close()
+    assert got == [start["phi0"], start["theta0"], start["psi0"]]
