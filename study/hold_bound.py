@@ -6,7 +6,7 @@ is there *any* control that keeps the band over the window [t0, 10] s, if it may
 at t0 freely (inside the band) and where u points, and knows the disturbance? A case that fails is
 out of reach of every law; one that passes is not thereby reachable by a causal law.
 
-The model (docs/law2.md, section 7): near the target the error is a small rotation e in the body
+The model (docs/law2-research.md, section R3): near the target the error is a small rotation e in the body
 frame, e'' = a + w(t), w the disturbance of eq. (31) mapped to the body rates at the target
 attitude; the roll acceleration and the acceleration along u are free (tau1 and tau2 have two
 orders of magnitude more than any w needs), the acceleration across u is bounded by `authority`
@@ -246,7 +246,7 @@ def arrivals_report(rows, results, authority, wall):
     lines = ["# What a better hold could save from where law 2 arrived (issue 5 (c))", "",
              f"{len(rows)} Monte Carlo runs with a state at 8 s; window 8 - 10 s, across-u authority {authority:g} "
              f"rad/s2; wall time {wall:.0f} s. Each run starts from its own state at 8 s; the control knows the "
-             "disturbance to come (study/hold_bound.py, docs/law2.md section 7).", "",
+             "disturbance to come (study/hold_bound.py, docs/law2-research.md section R3).", "",
              "| runs | count | holdable from their state, u as it was | ... with some aim of u | from a free start in the band, u as it was |",
              "|---|---:|---:|---:|---:|"]
     for label, member in groups:
@@ -306,7 +306,7 @@ def main(argv=None):
              f"{a.runs} cases of the Monte Carlo sampler (seed {a.seed}), disturbances at {a.disturbance_scale:g} x the "
              f"paper's bounds ({a.amplitudes}), {authority}, programme step "
              f"{a.step * 1e3:g} ms; wall time {wall:.0f} s. Model and assumptions: study/hold_bound.py, "
-             f"docs/law2.md section 7. Out of reach: no state at t0 and no aim keeps the band to {a.end:g} s.", "",
+             f"docs/law2-research.md section R3. Out of reach: no state at t0 and no aim keeps the band to {a.end:g} s.", "",
              "| window | out of reach of any law | cases where every aim holds | median share of aims that hold |",
              "|---|---|---|---|"]
     for i, t0 in enumerate(starts):

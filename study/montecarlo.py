@@ -285,7 +285,7 @@ def band_rows(columns, edges, ok, label):
 def by_frequency(results, ok):
     """Success against the slowest of the three disturbance frequencies, and against each d_i's own
     frequency: a disturbance across the direction tau2 can push is rejected only when it is fast
-    enough, and d3 (the largest bound) decides most cases (docs/law2.md, section 7)."""
+    enough, and d3 (the largest bound) decides most cases (docs/law2-research.md, section R3)."""
     f = np.array([[r["d1_freq"], r["d2_freq"], r["d3_freq"]] for r in results])
     rows = band_rows([f.min(axis=1)] + [f[:, j] for j in range(3)], [0.0, 0.3, 0.6, 1.0, 1.5, np.inf], ok,
                      lambda lo, hi: f">= {lo:g} Hz" if not np.isfinite(hi) else f"{lo:g} - {hi:g} Hz")

@@ -1,4 +1,4 @@
-"""study/hold_bound.py: the linear-programme bound on what any law could hold (docs/law2.md, section 7)."""
+"""study/hold_bound.py: the linear-programme bound on what any law could hold (docs/law2-research.md, section R3)."""
 import math
 import sys
 

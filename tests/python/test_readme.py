@@ -2,29 +2,51 @@
 import math
 import os
 import re
+import subprocess
+import sys
 
 from conftest import ROOT
 
+TARGET = (math.pi / 6, math.pi / 3, math.pi / 2)  # paper Section 6
 
-def test_readme_python_example_runs(fmu_dir, capsys):
-    text = (ROOT / "README.md").read_text()
-    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
-    assert blocks, "README has no python example"
-    cwd = os.getcwd()
-    os.chdir(ROOT)
-    try:
-        for code in blocks:
-            # The example names target/fmu; honour FMU_DIR when it points elsewhere.
-            code = code.replace('"target/fmu/', f'"{fmu_dir}/')
-            exec(compile(code, "README.md", "exec"), {})
-    finally:
-        os.chdir(cwd)
-    out = capsys.readouterr().out
+
+def _python_blocks():
+    blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+    assert len(blocks) == 3, "README's python examples: the fmpy loop, the SSP in fmpy, the SSP in ecos"
+    return blocks
+
+
+def _run_as_a_user_would(code, fmu_dir):
+    """Runs a README block literally, in a fresh interpreter of this venv, from the repository root,
+    with no loader path or Python path of the test run's own (as a user pasting it would)."""
+    # The examples name target/fmu; honour FMU_DIR when it points elsewhere.
+    code = code.replace('"target/fmu/', f'"{fmu_dir}/')
+    env = {k: v for k, v in os.environ.items() if k not in ("LD_LIBRARY_PATH", "LD_PRELOAD", "PYTHONPATH")}
+    done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_readme_fmpy_loop_reaches_the_target(fmu_dir):
+    out = _run_as_a_user_would(_python_blocks()[0], fmu_dir)
     m = re.search(r"t = 8\.000 s: phi = (-?[\d.]+), theta = (-?[\d.]+), psi = (-?[\d.]+) rad", out)
     assert m, out
     # The example's promise: law 2 within the motor limits brings the robot to the paper's target.
-    for got, want in zip(map(float, m.groups()), (math.pi / 6, math.pi / 3, math.pi / 2)):
+    for got, want in zip(map(float, m.groups()), TARGET):
         assert abs(got - want) < 0.01, out
+
+
+def test_readme_ssp_in_fmpy_runs(fmu_dir):
+    out = _run_as_a_user_would(_python_blocks()[1], fmu_dir)
+    assert re.search(r"^\d+ steps, roll at the end -?[\d.]+ rad$", out.strip()), out
+
+
+def test_readme_ssp_in_ecos_reaches_the_target(fmu_dir):
+    out = _run_as_a_user_would(_python_blocks()[2], fmu_dir)
+    m = re.search(r"ecos at 2 s: phi, theta, psi = (-?[\d.]+), (-?[\d.]+), (-?[\d.]+) rad", out)
+    assert m, out
+    for got, want in zip(map(float, m.groups()), TARGET):
+        assert abs(got - want) < 0.02, out
 
 
 def test_readme_lists_every_variable():
@@ -42,3 +64,12 @@ def test_readme_lists_every_variable():
             e = list(v)[0]
             want = [v.get("causality", "local"), v.get("variability", "continuous"), e.get("unit", ""), e.get("start", "")]
             assert want in rows.get(v.get("name"), []), (model, v.get("name"), want, rows.get(v.get("name")))
+
+
+def test_ecos_without_the_parameter_set_runs_law_0_as_the_readme_warns(fmu_dir):
+    """The README's warning: ecos applies the SSP's parameter set only when init names it."""
+    code = _python_blocks()[2].replace('sim.init(parameter_set="paper_target")', "sim.init()")
+    assert code != _python_blocks()[2]
+    out = _run_as_a_user_would(code, fmu_dir)
+    phi = float(re.search(r"phi, theta, psi = (-?[\d.]+),", out).group(1))
+    assert abs(phi) > 100, out  # the printed law, unbound: roll winds up (-1464 rad in the README)

@@ -62,3 +62,34 @@ def test_law2_requirements_check_prints_and_writes_its_table(fmu_dir, tmp_path):
     rows = [l for l in table.splitlines() if l.startswith("| (")]
     assert len(rows) == 4 and all(r in out for r in rows)
     assert all(r.count("|") == 10 for r in rows)  # nothing in a cell breaks the table
+
+
+def test_readme_findings_table_is_what_the_study_measures(study):
+    """The README's first-screen table (the paper's claims against laws 0, 1, 2) says what the
+    study's report and CSVs say: the same verdict per claim and law, and the angles at 3 s to the
+    printed digits."""
+    import numpy as np
+    readme = (ROOT / "README.md").read_text()
+    table = readme[readme.index("| the paper's claim (Section 6) |"):].split("\n\n")[0].splitlines()[2:]
+    report = (study / "report.md").read_text()
+    claims = {"rise time < 0.6 s": "rise time", "transition time < 1 s": "transition",
+              "no oscillation": "no oscillation", "small chattering of tau1": "small chattering of tau1",
+              "no chattering of tau2": "no chattering of tau2"}
+    seen = set()
+    for row in table:
+        cells = [c.strip() for c in row.strip().strip("|").split("|")]
+        name, by_law = cells[0], cells[1:]
+        assert len(by_law) == 3, row
+        if name.startswith("angles at 3 s"):
+            for law, cell in enumerate(by_law):
+                data = np.genfromtxt(next(study.glob(f"law{law}_nominal.csv")), delimiter=",", names=True)
+                want = [f"{data[n][-1]:.3f}" for n in ("phi", "theta", "psi")]
+                assert [c.strip() for c in cell.split(",")] == want, (law, cell, want)
+            seen.add("angles")
+            continue
+        for law, cell in enumerate(by_law):
+            m = re.search(rf"^\| {re.escape(claims[name])}[^|]* \| {law} \| [^|]+ \| \*\*(holds|fails)\*\* \|$", report, re.M)
+            assert m, (name, law)
+            assert cell == m.group(1), (name, law, cell, m.group(1))
+        seen.add(name)
+    assert seen == set(claims) | {"angles"}, seen

@@ -105,6 +105,7 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     // libclang for the importer's bindings.
     setup::ensure(&[&setup::C_COMPILER, &setup::PYTHON_VENV, &setup::VALGRIND])?;
     let py = python::venv()?;
+    setup::write_cargo_env(&py)?;
     // The FMUs next: the Rust C-ABI tests load the packed FMUs from FMU_DIR.
     let fmus = fmu::dist()?;
     run(setup::dev_cargo(&py)?.args(["test", "--workspace", "--all-targets"]).env("FMU_DIR", &fmus))?;

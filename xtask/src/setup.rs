@@ -120,15 +120,34 @@ pub fn ensure(needs: &[&SystemNeed]) -> Result<(), String> {
     }
 }
 
-/// `cargo` with what bindgen (in the `fmi` dev-dependency) needs to build: libclang from the
-/// venv's `libclang` wheel, and the C compiler's own include folder for the builtin headers
-/// (stddef.h) that the wheel does not carry. Every cargo call that builds the tests goes through
-/// here, so the build script sees the same environment each time and is not rerun.
+/// What bindgen (in the `fmi` dev-dependency) needs to build: libclang from the venv's `libclang`
+/// wheel, and the C compiler's own include folder for the builtin headers (stddef.h) that the
+/// wheel does not carry.
+fn bindgen_env(py: &Path) -> Result<[(&'static str, String); 2], String> {
+    Ok([
+        ("LIBCLANG_PATH", libclang_dir(py)?.display().to_string()),
+        ("BINDGEN_EXTRA_CLANG_ARGS", format!("-isystem{}", compiler_include()?.display())),
+    ])
+}
+
+/// `cargo` with [`bindgen_env`]. Every cargo call that builds the tests goes through here, so the
+/// build script sees the same environment each time and is not rerun.
 pub fn dev_cargo(py: &Path) -> Result<Command, String> {
     let mut cmd = crate::cargo();
-    cmd.env("LIBCLANG_PATH", libclang_dir(py)?);
-    cmd.env("BINDGEN_EXTRA_CLANG_ARGS", format!("-isystem{}", compiler_include()?.display()));
+    cmd.envs(bindgen_env(py)?);
     Ok(cmd)
+}
+
+/// target/cargo-env.sh: the same environment for a shell, so that plain `cargo test` works
+/// after `. target/cargo-env.sh` (README, "Setting up").
+pub fn write_cargo_env(py: &Path) -> Result<PathBuf, String> {
+    let path = crate::target_dir().join("cargo-env.sh");
+    let mut text = String::from("# Written by cargo xtask test (xtask/src/setup.rs): what bindgen needs for plain `cargo test`.\n");
+    for (k, v) in bindgen_env(py)? {
+        text += &format!("export {k}='{v}'\n");
+    }
+    std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path)
 }
 
 fn stdout_of(cmd: &mut Command) -> Result<String, String> {
