@@ -1,6 +1,7 @@
 """The README's fmpy example runs as written (from the repository root, after dist)."""
 import math
 import os
+import pathlib
 import re
 import subprocess
 import sys
@@ -73,3 +74,16 @@ def test_ecos_without_the_parameter_set_runs_law_0_as_the_readme_warns(fmu_dir):
     out = _run_as_a_user_would(code, fmu_dir)
     phi = float(re.search(r"phi, theta, psi = (-?[\d.]+),", out).group(1))
     assert abs(phi) > 100, out  # the printed law, unbound: roll winds up (-1464 rad in the README)
+
+
+def test_cargo_env_gives_bindgen_what_it_needs():
+    """README, "Setting up": after `cargo xtask test`, `. target/cargo-env.sh` lets plain `cargo test`
+    build the importer's bindings: libclang from the venv's wheel, the compiler's builtin headers."""
+    target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    script = target / "cargo-env.sh"
+    assert script.is_file(), "cargo xtask test writes it"
+    out = subprocess.run(["bash", "-c", f'. "{script}" && printf "%s\\n%s\\n" "$LIBCLANG_PATH" "$BINDGEN_EXTRA_CLANG_ARGS"'],
+                         capture_output=True, text=True, check=True).stdout.splitlines()
+    libclang, args = out
+    assert (pathlib.Path(libclang) / "libclang.so").is_file(), libclang
+    assert args.startswith("-isystem") and (pathlib.Path(args[len("-isystem"):]) / "stddef.h").is_file(), args
