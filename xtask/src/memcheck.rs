@@ -10,7 +10,8 @@ const SUITES: &[&str] = &["abi_conformance", "abi_state", "abi_fuzz"];
 
 fn test_executables(py: &Path) -> Result<Vec<PathBuf>, String> {
     let mut cmd = setup::dev_cargo(py)?;
-    cmd.args(["test", "--no-run", "--message-format=json"]);
+    // --workspace as in `cargo xtask test`, so the features unify alike and the binaries are reused.
+    cmd.args(["test", "--workspace", "--no-run", "--message-format=json"]);
     for s in SUITES {
         cmd.args(["--test", s]);
     }
