@@ -28,13 +28,17 @@ def _run_as_a_user_would(code, fmu_dir):
     return done.stdout
 
 
-def test_readme_fmpy_loop_reaches_the_target(fmu_dir):
-    out = _run_as_a_user_would(_python_blocks()[0], fmu_dir)
-    m = re.search(r"t = 8\.000 s: phi = (-?[\d.]+), theta = (-?[\d.]+), psi = (-?[\d.]+) rad", out)
+def _angles_printed(out, label, tolerance):
+    """The three angles an example prints after `label`, each within `tolerance` of the target."""
+    m = re.search(rf"{label}(-?[\d.]+), (?:theta = )?(-?[\d.]+), (?:psi = )?(-?[\d.]+) rad", out)
     assert m, out
-    # The example's promise: law 2 within the motor limits brings the robot to the paper's target.
     for got, want in zip(map(float, m.groups()), TARGET):
-        assert abs(got - want) < 0.01, out
+        assert abs(got - want) < tolerance, out
+
+
+def test_readme_fmpy_loop_reaches_the_target(fmu_dir):
+    # The example's promise: law 2 within the motor limits brings the robot to the paper's target.
+    _angles_printed(_run_as_a_user_would(_python_blocks()[0], fmu_dir), r"t = 8\.000 s: phi = ", 0.01)
 
 
 def test_readme_ssp_in_fmpy_runs(fmu_dir):
@@ -43,11 +47,7 @@ def test_readme_ssp_in_fmpy_runs(fmu_dir):
 
 
 def test_readme_ssp_in_ecos_reaches_the_target(fmu_dir):
-    out = _run_as_a_user_would(_python_blocks()[2], fmu_dir)
-    m = re.search(r"ecos at 2 s: phi, theta, psi = (-?[\d.]+), (-?[\d.]+), (-?[\d.]+) rad", out)
-    assert m, out
-    for got, want in zip(map(float, m.groups()), TARGET):
-        assert abs(got - want) < 0.02, out
+    _angles_printed(_run_as_a_user_would(_python_blocks()[2], fmu_dir), "ecos at 2 s: phi, theta, psi = ", 0.02)
 
 
 def test_readme_lists_every_variable():
