@@ -173,6 +173,27 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
         return Err(format!("ModelStructure/Outputs {listed:?} != outputs {outputs:?}"));
     }
 
+    // InitialUnknowns may only depend on what is known in initialization mode: inputs and
+    // parameters with a start value (FMI 2.0 section 2.2.8). No `dependencies` means all knowns.
+    for u in root
+        .descendants()
+        .filter(|n| n.has_tag_name("InitialUnknowns"))
+        .flat_map(|n| n.children().filter(|c| c.has_tag_name("Unknown")))
+    {
+        for dep in u.attribute("dependencies").unwrap_or("").split_whitespace() {
+            let i: usize = dep.parse().map_err(|e| format!("InitialUnknowns dependency {dep}: {e}"))?;
+            let v = i.checked_sub(1).and_then(|i| vars.get(i)).ok_or(format!("InitialUnknowns dependency {i}: no such variable"))?;
+            let known = match v.attribute("causality") {
+                Some("input") => true,
+                Some("parameter") => matches!(v.attribute("initial"), Some("exact") | Some("approx")),
+                _ => false,
+            };
+            if !known {
+                return Err(format!("InitialUnknowns: index {i} ({}) is not known at initialization", attr(*v, "name")?));
+            }
+        }
+    }
+
     let n = vars.len();
     let cats = categories.iter().map(|c| format!("{c:?}")).collect::<Vec<_>>().join(", ");
     Ok(format!(

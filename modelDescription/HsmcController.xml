@@ -50,7 +50,7 @@
     <Category name="logAll" description="Every call into the FMU"/>
   </LogCategories>
 
-  <DefaultExperiment startTime="0" stopTime="3" stepSize="0.001"/>
+  <DefaultExperiment startTime="0" stopTime="3" stepSize="0.001" tolerance="1e-6"/>
 
   <ModelVariables>
     <ScalarVariable name="phi" valueReference="0" causality="input" variability="continuous"

@@ -50,7 +50,7 @@
     <Category name="logAll" description="Every call into the FMU"/>
   </LogCategories>
 
-  <DefaultExperiment startTime="0" stopTime="3" stepSize="0.001"/>
+  <DefaultExperiment startTime="0" stopTime="3" stepSize="0.001" tolerance="1e-6"/>
 
   <ModelVariables>
     <!-- Inputs, held over a communication step -->
@@ -179,21 +179,25 @@
       <Unknown index="15" dependencies=""/>
       <Unknown index="16" dependencies=""/>
     </Outputs>
+    <!-- At initialization the outputs are the start parameters and eq. (5) of them, never the
+         inputs (no algebraic loop through the plant); k1, k2, k4 are eq. (26) of the inertias.
+         Indices (1-based): I1x 17, I1y 18, I2x 19, I2y 20, I3x 21, phi0 22, theta0 23, psi0 24,
+         p0 25, q0 26, r0 27, omega_sleeve0 28, alpha0 29. -->
     <InitialUnknowns>
-      <Unknown index="6"/>
-      <Unknown index="7"/>
-      <Unknown index="8"/>
-      <Unknown index="9"/>
-      <Unknown index="10"/>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="14"/>
-      <Unknown index="15"/>
-      <Unknown index="16"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
+      <Unknown index="6" dependencies="22"/>
+      <Unknown index="7" dependencies="23"/>
+      <Unknown index="8" dependencies="24"/>
+      <Unknown index="9" dependencies="25"/>
+      <Unknown index="10" dependencies="26"/>
+      <Unknown index="11" dependencies="27"/>
+      <Unknown index="12" dependencies="28"/>
+      <Unknown index="13" dependencies="29"/>
+      <Unknown index="14" dependencies="22 23 25 26 27"/>
+      <Unknown index="15" dependencies="22 26 27"/>
+      <Unknown index="16" dependencies="22 23 26 27"/>
+      <Unknown index="30" dependencies="17"/>
+      <Unknown index="31" dependencies="18 20"/>
+      <Unknown index="32" dependencies="19 21"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -158,3 +158,66 @@ def test_the_plant_at_rest_stays_exactly_at_rest(plant_fmu):
     finally:
         unit.close()
     assert got == [start["phi0"], start["theta0"], start["psi0"]]
+
+
+def _initial_unknowns(path):
+    """(unknown name, declared dependency names or None) of ModelStructure/InitialUnknowns, and the
+    knowns of initialization mode (inputs, exact/approx parameters) by name."""
+    from lxml import etree
+    root = etree.fromstring(zipfile.ZipFile(path).read("modelDescription.xml"))
+    svs = root.findall("ModelVariables/ScalarVariable")
+    out = []
+    for u in root.findall("ModelStructure/InitialUnknowns/Unknown"):
+        deps = u.get("dependencies")
+        name = svs[int(u.get("index")) - 1].get("name")
+        out.append((name, None if deps is None else [svs[int(i) - 1].get("name") for i in deps.split()]))
+    knowns = [(sv.get("name"), sv[0].tag) for sv in svs
+              if sv.get("causality") == "input"
+              or (sv.get("causality") == "parameter" and sv.get("initial") in ("exact", "approx"))]
+    return out, knowns
+
+
+def test_initial_unknowns_depend_on_exactly_the_declared_knowns(any_fmu):
+    """In initialization mode, each InitialUnknown with declared dependencies moves when one of
+    them is perturbed and stays bit-identical when any other known (the torques included) is: the
+    declaration is what the FMU computes (OMSimulator builds its initialization graph from it)."""
+    name, path = any_fmu
+    unknowns, knowns = _initial_unknowns(path)
+    declared = [(u, d) for u, d in unknowns if d is not None]
+    if name == "SphericalRobot":
+        assert len(declared) == len(unknowns) == 14  # every one declared
+        assert not any(k in d for _, d in declared for k in ("tau1", "tau2", "d1", "d2", "d3"))
+    if not declared:
+        pytest.skip(f"{name} declares no InitialUnknowns dependencies (all knowns, as its outputs are)")
+
+    def initial_values(perturb=None):
+        """Every Real known a little off its start (so no rate or sine is zero by accident), the
+        one to perturb a little further; an Integer known to perturb changes by one."""
+        unit = cosim.Unit(path, "deps")
+        try:
+            unit.fmu.setupExperiment(startTime=0.0)
+            unit.fmu.enterInitializationMode()
+            for k, ty in knowns:
+                v = unit.vars[k]
+                if ty == "Integer":
+                    if perturb and perturb[0] == k:
+                        start, hi = int(v.start), int(v.max)
+                        unit.fmu.setInteger([v.valueReference], [start + 1 if start < hi else start - 1])
+                    continue
+                x = float(v.start) + (0.15 if perturb and perturb[0] == k else 0.05)
+                if v.max is not None and x > float(v.max):
+                    x -= 0.3
+                unit.fmu.setReal([v.valueReference], [x])
+            return dict(zip([u for u, _ in declared], unit.fmu.getReal(unit.vr([u for u, _ in declared]))))
+        finally:
+            unit.fmu.terminate = lambda: None  # still in initialization mode: free only
+            unit.close()
+
+    base = initial_values()
+    for k in knowns:
+        moved = initial_values(k)
+        for u, deps in declared:
+            if k[0] in deps:
+                assert moved[u] != base[u], f"{u} is declared to depend on {k[0]} but does not move"
+            else:
+                assert moved[u] == base[u], f"{u} moves with {k[0]}, which it does not declare"

@@ -13,6 +13,10 @@
 //!   (`osp:Algorithm/osp:FixedStepAlgorithm baseStepSize`).
 //! - ecos (ecospy `EcosSimulation(ssp_path=..., step_size=...)`) requires version="1.0", takes the
 //!   step size as an argument and applies a parameter set by its name at `init(parameter_set=...)`.
+//! - OMSimulator's SSP importer reads the system's master from an `org.openmodelica` annotation
+//!   at the end of `ssd:System` (`oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster
+//!   stepSize`, as OMSimulator's own exported SSDs place it); without it the import fails
+//!   ("[NewSystem] internal error"). The other masters ignore annotations of other types.
 //!
 //! The XML is written from a small template writer with full attribute/text escaping; the unit
 //! test below parses the result back (roxmltree) and checks the structure.
@@ -31,6 +35,8 @@ const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
 const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
 const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
 const NS_OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+/// OMSimulator's annotation namespace, as OMSimulator writes it into the SSDs it exports.
+const NS_OMS: &str = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 /// (component name in the SSD, modelIdentifier / file stem)
 const PLANT: (&str, &str) = ("plant", "SphericalRobot");
@@ -241,6 +247,7 @@ pub fn ssd(plant_md: &str, controller_md: &str) -> Result<String, String> {
             ("xmlns:ssc", s(NS_SSC)),
             ("xmlns:ssv", s(NS_SSV)),
             ("xmlns:osp", s(NS_OSP)),
+            ("xmlns:oms", s(NS_OMS)),
             ("version", s("1.0")),
             ("name", s("AttitudeLoop")),
             ("description", s("Liu (2020): spherical underwater robot, eq. (28), under HsmcController law 2 (docs/law2.md); law 0 is eqs. (50) & (57) as printed")),
@@ -293,6 +300,15 @@ pub fn ssd(plant_md: &str, controller_md: &str) -> Result<String, String> {
         );
     }
     x.end(); // Connections
+    x.start("ssd:Annotations", &[]);
+    x.start("ssc:Annotation", &[("type", s("org.openmodelica"))]);
+    x.start("oms:Annotations", &[]);
+    x.start("oms:SimulationInformation", &[]);
+    x.empty("oms:FixedStepMaster", &[("description", s("oms-ma")), ("stepSize", format!("{STEP_SIZE}"))]);
+    x.end();
+    x.end();
+    x.end();
+    x.end(); // Annotations
     x.end(); // System
     units(&mut x, &[plant_md, controller_md], &used)?;
     x.start("ssd:DefaultExperiment", &[("startTime", format!("{START_TIME}")), ("stopTime", format!("{STOP_TIME}"))]);
@@ -383,6 +399,15 @@ mod tests {
         assert_eq!(laws, vec!["2"]);
         let fsa = doc.descendants().find(|n| n.has_tag_name((NS_OSP, "FixedStepAlgorithm"))).unwrap();
         assert_eq!(fsa.attribute("baseStepSize"), Some("0.001"));
+        // OMSimulator's master: an org.openmodelica annotation, last child of the system
+        let system = doc.descendants().find(|n| n.has_tag_name((NS_SSD, "System"))).unwrap();
+        let last = system.children().filter(|n| n.is_element()).last().unwrap();
+        assert!(last.has_tag_name((NS_SSD, "Annotations")));
+        let ann = last.children().find(|n| n.has_tag_name((NS_SSC, "Annotation"))).unwrap();
+        assert_eq!(ann.attribute("type"), Some("org.openmodelica"));
+        let master = ann.descendants().find(|n| n.has_tag_name((NS_OMS, "FixedStepMaster"))).unwrap();
+        assert!(master.parent().unwrap().has_tag_name((NS_OMS, "SimulationInformation")));
+        assert_eq!(master.attribute("stepSize"), Some("0.001"));
     }
 
     #[test]
