@@ -21,7 +21,7 @@
 use criterion::Criterion;
 use std::hint::black_box;
 use libloading::Library;
-use spherical_hsmc::fmi2::Values;
+use spherical_hsmc::fmi::Values;
 use spherical_hsmc::hsmc::{law, Measurement, Params};
 use spherical_hsmc::{identifier, law2};
 use spherical_hsmc::models::{hsmc_controller, spherical_robot};

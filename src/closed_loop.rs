@@ -3,7 +3,7 @@
 //! co-simulation master runs it: at each communication point the controller reads the plant's
 //! outputs, the plant takes the controller's torques, then both step by h.
 
-use crate::fmi2::{Failure, Logger, Model, Phase, Values};
+use crate::fmi::{CoSimulation, Failure, Logger, Model, Phase, Values};
 use crate::hsmc::{Measurement, Output};
 use crate::models::hsmc_controller::{self, md::vr as cv};
 use crate::models::spherical_robot;
@@ -73,8 +73,7 @@ impl Scenario {
     /// Runs until t_end (or until the state stops being finite). Samples at every communication
     /// point. The controller runs as the FMU runs it (its Model implementation, in process).
     pub fn run(&self) -> Result<Vec<Sample>, Failure> {
-        // SAFETY: no callbacks, no instance name: a logger that logs nothing.
-        let log = unsafe { Logger::new(None, std::ptr::null(), &[], false) };
+        let log = Logger::silent();
         let n = (self.t_end / self.h).round() as u64;
         let mut out = Vec::with_capacity(n as usize + 1);
         let mut x = self.start;

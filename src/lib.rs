@@ -1,7 +1,8 @@
 //! FMI 2.0 Co-Simulation FMUs of the spherical underwater exploring robot of Liu (2020) and of its
 //! hierarchical sliding-mode attitude controller.
 //!
-//! - [`fmi2`]: the generic FMI 2.0 CS export layer (state machine, checks, logging, FMU states).
+//! - [`fmi`]: the generic FMI export layer (state machine, checks, logging, FMU states) and its
+//!   FMI 2.0 C ABI.
 //! - [`plant`]: eq. (28). [`hsmc`]: eqs. (31), (35), (43), (50), (52), (57).
 //! - [`law2`]: law 2, the sequenced sliding-mode law; [`identifier`]: the disturbance identifier its
 //!   hold uses.
@@ -9,7 +10,7 @@
 //! - [`closed_loop`]: the plant and the controller wired in Rust, as the reference for tests.
 
 pub mod closed_loop;
-pub mod fmi2;
+pub mod fmi;
 pub mod hsmc;
 pub mod identifier;
 pub mod law2;

@@ -4,7 +4,7 @@
 
 mod common;
 use common::*;
-use spherical_hsmc::fmi2::snapshot::FORMAT_VERSION;
+use spherical_hsmc::fmi::core::snapshot::FORMAT_VERSION;
 use std::ptr::null_mut;
 
 const H: f64 = 1e-3;

@@ -1,13 +1,13 @@
 //! Zero heap allocations on the hot path (issue 6): after initialization, fmi2SetReal,
 //! fmi2GetReal and fmi2DoStep of both models allocate nothing, at h = 1 ms and 10 ms, logging off.
 //!
-//! The models are driven in-process through the generic FMI layer (spherical_hsmc::fmi2::abi,
+//! The models are driven in-process through the generic FMI layer (spherical_hsmc::fmi::fmi2::abi,
 //! the functions export_fmi2! wraps), under a counting global allocator. The counter is per
 //! thread, so the test harness's other threads (other tests, output capture) cannot disturb it.
 
-use spherical_hsmc::fmi2::abi;
-use spherical_hsmc::fmi2::types::{fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Component, fmi2Status};
-use spherical_hsmc::fmi2::Model;
+use spherical_hsmc::fmi::fmi2::abi;
+use spherical_hsmc::fmi::fmi2::types::{fmi2CallbackFunctions, fmi2CallbackLogger, fmi2Component, fmi2Status};
+use spherical_hsmc::fmi::Model;
 use spherical_hsmc::models::{hsmc_controller, HsmcController, SphericalRobot};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

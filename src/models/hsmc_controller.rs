@@ -5,7 +5,7 @@
 //! the previous point, and its new memory is committed by fmi2DoStep, which also shows the
 //! disturbance identifier (src/identifier.rs) the point's measurement and torques.
 
-use crate::fmi2::{Failure, Logger, Model, ModelDescription, ModelResult, Phase, Values};
+use crate::fmi::{CoSimulation, Failure, Logger, Model, ModelDescription, ModelResult, Phase, Values};
 use crate::hsmc::{law, Measurement, Params, F2};
 use crate::identifier::{self, Identifier};
 use crate::law2;
@@ -202,7 +202,9 @@ impl Model for HsmcController {
         self.h_prev = FIRST_STEP;
         Ok(())
     }
+}
 
+impl CoSimulation for HsmcController {
     fn do_step(&mut self, v: &mut Values, time: f64, h: f64, log: &Logger) -> ModelResult {
         // The layer has evaluated the law at this point's inputs (outputs are fresh before a step).
         if v[vr::law] == 2 {
@@ -260,7 +262,7 @@ mod tests {
     /// same state with a window it could hold is read.
     #[test]
     fn a_state_with_an_overlong_identifier_window_is_refused() {
-        use crate::fmi2::snapshot::{Fsm, Snapshot};
+        use crate::fmi::core::snapshot::{Fsm, Snapshot};
         let values = Values::from_start(&md::DESCRIPTION);
         let m = Measurement { phi: 0.1, theta: 0.2, psi: 0.0, p: 0.0, q: 0.01, r: 0.0, alpha: 0.0 };
         let fill = |cfg: &identifier::Config, steps: usize| {

@@ -1,4 +1,4 @@
-//! The two models exported as FMUs: each a [`Model`](crate::fmi2::Model) over its generated
+//! The two models exported as FMUs: each a [`Model`](crate::fmi::Model) over its generated
 //! variable table, with no C in it.
 
 pub mod hsmc_controller;

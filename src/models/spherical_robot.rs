@@ -1,6 +1,6 @@
 //! SphericalRobot: the plant of eq. (28) behind the FMI layer. Variables: modelDescription/SphericalRobot.xml.
 
-use crate::fmi2::{Failure, Logger, Model, ModelDescription, ModelResult, Phase, Values};
+use crate::fmi::{CoSimulation, Failure, Logger, Model, ModelDescription, ModelResult, Phase, Values};
 use crate::plant::{euler_rates_sc, Gains, Inputs, SleeveModel, State, MAX_SUBSTEPS};
 use serde::{Deserialize, Serialize};
 
@@ -99,7 +99,9 @@ impl Model for SphericalRobot {
         self.write_outputs(v, self.state.euler[1].sin_cos());
         Ok(())
     }
+}
 
+impl CoSimulation for SphericalRobot {
     fn do_step(&mut self, v: &mut Values, _time: f64, h: f64, log: &Logger) -> ModelResult {
         let u = Self::inputs(v);
         let n = self.state.substeps(&u, &self.gains, h);

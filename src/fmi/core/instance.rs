@@ -1,35 +1,24 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation state machine and every argument check, generic
-//! over the model. Every method logs why it fails through the master's logger; a failure that
-//! returns fmi2Error puts the instance in the error state, as FMI 2.0 section 2.1.3 requires
-//! (from there only get, reset, free, debug logging and the FMU-state functions are allowed).
+//! One FMU instance: the state machine and every argument check, generic over the model and
+//! common to the FMI versions (the ABIs in `fmi2`/`fmi3` only convert C arguments and names; the
+//! function names in messages are FMI 2.0's, which FMI 3.0 masters recognise as well). Every
+//! method logs why it fails through the master's logger; a failure that returns an error puts the
+//! instance in the error state, as FMI 2.0 section 2.1.3 requires (from there only get, reset,
+//! free, debug logging and the FMU-state functions are allowed).
 
 use super::description::*;
 use super::logger::Logger;
-use super::model::{Failure, Model, Phase};
-use super::snapshot::{Fsm, Snapshot};
-use super::types::fmi2Status::{self, *};
+use super::model::{CoSimulation, Failure, Model, Phase};
+use super::snapshot::Snapshot;
+use super::state::{allowed, settable_in, Fsm, Mask, Status, Version};
 
-/// Sets of states in which a function may be called (bit masks of [`Fsm`]).
-pub mod allowed {
-    use super::Fsm::*;
-    pub const ANY: u8 = Instantiated as u8 | InitializationMode as u8 | StepComplete as u8
-        | StepFailed as u8 | Terminated as u8 | Error as u8;
-    pub const INSTANTIATED: u8 = Instantiated as u8;
-    pub const INIT_MODE: u8 = InitializationMode as u8;
-    pub const STEP_COMPLETE: u8 = StepComplete as u8;
-    pub const GET: u8 = InitializationMode as u8 | StepComplete as u8 | StepFailed as u8
-        | Terminated as u8 | Error as u8;
-    pub const SET: u8 = Instantiated as u8 | InitializationMode as u8 | StepComplete as u8;
-    pub const TERMINATE: u8 = StepComplete as u8 | StepFailed as u8;
-    pub const STATUS: u8 = StepComplete as u8 | StepFailed as u8 | Terminated as u8;
-    pub const OUTPUT_DERIVATIVES: u8 = StepComplete as u8 | StepFailed as u8 | Terminated as u8 | Error as u8;
-    pub const NONE: u8 = 0;
-}
-
-/// FNV-1a of the GUID: tags an instance so a pointer of another model is refused.
-const fn tag(guid: &str) -> u64 {
+/// FNV-1a of the GUID and the FMI version: tags an instance so a pointer of another model, or of
+/// the other version's functions of the same library, is refused.
+const fn tag(guid: &str, version: Version) -> u64 {
     let b = guid.as_bytes();
-    let mut h: u64 = 0xcbf29ce484222325;
+    let mut h: u64 = match version {
+        Version::Fmi2 => 0xcbf29ce484222325,
+        Version::Fmi3 => 0x6c62272e07bb0142,
+    };
     let mut i = 0;
     while i < b.len() {
         h ^= b[i] as u64;
@@ -37,16 +26,6 @@ const fn tag(guid: &str) -> u64 {
         i += 1;
     }
     h
-}
-
-/// May `v` be set in state `fsm` (FMI 2.0 section 2.2.7)?
-#[inline]
-fn settable_in(v: &Variable, fsm: Fsm) -> bool {
-    match fsm {
-        Fsm::Instantiated | Fsm::InitializationMode => v.settable_before_init(),
-        Fsm::StepComplete => v.settable_after_init(),
-        _ => false,
-    }
 }
 
 /// Is `x` a finite value within `v`'s [min, max]?
@@ -75,11 +54,13 @@ pub struct Instance<M: Model> {
 }
 
 impl<M: Model> Instance<M> {
-    pub const MAGIC: u64 = tag(M::DESCRIPTION.guid);
+    const fn magic(version: Version) -> u64 {
+        tag(M::DESCRIPTION.guid, version)
+    }
 
-    pub fn new(log: Logger) -> Self {
+    pub fn new(log: Logger, version: Version) -> Self {
         Instance {
-            magic: Self::MAGIC,
+            magic: Self::magic(version),
             log,
             fsm: Fsm::Instantiated,
             time: 0.0,
@@ -91,8 +72,8 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    pub fn magic_ok(&self) -> bool {
-        self.magic == Self::MAGIC
+    pub fn magic_ok(&self, version: Version) -> bool {
+        self.magic == Self::magic(version)
     }
 
     pub fn fsm(&self) -> Fsm {
@@ -103,16 +84,16 @@ impl<M: Model> Instance<M> {
         self.time
     }
 
-    /// Logs an error, enters the error state and returns fmi2Error.
-    pub fn fail(&mut self, args: std::fmt::Arguments) -> fmi2Status {
+    /// Logs an error, enters the error state and returns Status::Error.
+    pub fn fail(&mut self, args: std::fmt::Arguments) -> Status {
         self.log.error(args);
         self.fsm = Fsm::Error;
-        fmi2Error
+        Status::Error
     }
 
     /// Is `func` allowed in the current state? If not: log, error state, false.
-    pub fn check(&mut self, func: &str, mask: u8) -> bool {
-        if self.fsm as u8 & mask != 0 {
+    pub fn check(&mut self, func: &str, mask: Mask) -> bool {
+        if self.fsm.bit() & mask != 0 {
             return true;
         }
         let state = self.fsm;
@@ -120,11 +101,11 @@ impl<M: Model> Instance<M> {
         false
     }
 
-    fn apply_failure(&mut self, func: &str, f: Failure) -> fmi2Status {
+    fn apply_failure(&mut self, func: &str, f: Failure) -> Status {
         match f {
             Failure::Discard(msg) => {
                 self.log.discard(format_args!("{func}: {msg}"));
-                fmi2Discard
+                Status::Discard
             }
             Failure::Error(msg) => self.fail(format_args!("{func}: {msg}")),
         }
@@ -137,7 +118,7 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn refresh(&mut self, func: &str) -> fmi2Status {
+    fn refresh(&mut self, func: &str) -> Status {
         if self.dirty {
             if self.params_dirty {
                 self.model.parameters_changed(&self.values);
@@ -149,10 +130,10 @@ impl<M: Model> Instance<M> {
             }
             self.dirty = false;
         }
-        fmi2OK
+        Status::Ok
     }
 
-    fn lookup(&mut self, func: &str, vr: u32, ty: VarType) -> Result<&'static Variable, fmi2Status> {
+    fn lookup(&mut self, func: &str, vr: u32, ty: VarType) -> Result<&'static Variable, Status> {
         match M::DESCRIPTION.variable(vr) {
             None => Err(self.fail(format_args!("{func}: unknown value reference {vr}"))),
             Some(v) if v.var_type != ty => Err(self.fail(format_args!(
@@ -164,9 +145,9 @@ impl<M: Model> Instance<M> {
     }
 
     /// The common part of every fmi2GetXXX: state, value references, types, fresh outputs.
-    fn prepare_get(&mut self, func: &str, vrs: &[u32], ty: VarType) -> fmi2Status {
+    fn prepare_get(&mut self, func: &str, vrs: &[u32], ty: VarType) -> Status {
         if !self.check(func, allowed::GET) {
-            return fmi2Error;
+            return Status::Error;
         }
         for &vr in vrs {
             if let Err(s) = self.lookup(func, vr, ty) {
@@ -175,16 +156,16 @@ impl<M: Model> Instance<M> {
         }
         if self.fsm == Fsm::Error {
             // Values stay readable for diagnosis; nothing is recalculated in the error state.
-            return fmi2OK;
+            return Status::Ok;
         }
         self.refresh(func)
     }
 
-    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> fmi2Status {
+    pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
         const F: &str = "fmi2GetReal";
         let s = self.prepare_get(F, vrs, VarType::Real);
-        if s == fmi2OK {
-            // fmi2OK promises usable numbers: a model that evaluated to inf or NaN at finite
+        if s == Status::Ok {
+            // Status::Ok promises usable numbers: a model that evaluated to inf or NaN at finite
             // inputs and parameters (e.g. an overflow) is refused rather than passed on.
             if let Some(&vr) = vrs.iter().find(|&&vr| !self.values.real_at(vr).is_finite()) {
                 let (name, x) = (M::DESCRIPTION.variables[vr as usize].name, self.values.real_at(vr));
@@ -197,9 +178,9 @@ impl<M: Model> Instance<M> {
         s
     }
 
-    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
+    pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         let s = self.prepare_get("fmi2GetInteger", vrs, VarType::Integer);
-        if s == fmi2OK {
+        if s == Status::Ok {
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = self.values.integer_at(vr);
             }
@@ -207,9 +188,9 @@ impl<M: Model> Instance<M> {
         s
     }
 
-    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> fmi2Status {
+    pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         let s = self.prepare_get("fmi2GetBoolean", vrs, VarType::Boolean);
-        if s == fmi2OK {
+        if s == Status::Ok {
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = self.values.boolean_at(vr) as i32;
             }
@@ -218,20 +199,20 @@ impl<M: Model> Instance<M> {
     }
 
     /// No String variables: any value reference is unknown.
-    pub fn no_strings(&mut self, func: &str, vrs: &[u32], mask: u8) -> fmi2Status {
+    pub fn no_strings(&mut self, func: &str, vrs: &[u32], mask: Mask) -> Status {
         if !self.check(func, mask) {
-            return fmi2Error;
+            return Status::Error;
         }
         match vrs.first() {
-            None => fmi2OK,
+            None => Status::Ok,
             Some(vr) => self.fail(format_args!("{func}: unknown value reference {vr} (this FMU has no String variables)")),
         }
     }
 
     /// May this variable be set now?
-    fn check_settable(&mut self, func: &str, v: &Variable) -> fmi2Status {
+    fn check_settable(&mut self, func: &str, v: &Variable) -> Status {
         if settable_in(v, self.fsm) {
-            return fmi2OK;
+            return Status::Ok;
         }
         let why = match (v.causality, v.variability) {
             (Causality::Output, _) => "it is an output",
@@ -242,7 +223,7 @@ impl<M: Model> Instance<M> {
         self.fail(format_args!("{func}: cannot set {} (value reference {}): {why}", v.name, v.value_reference))
     }
 
-    fn check_range(&mut self, func: &str, v: &Variable, x: f64) -> fmi2Status {
+    fn check_range(&mut self, func: &str, v: &Variable, x: f64) -> Status {
         if !x.is_finite() {
             return self.fail(format_args!("{func}: {} = {x} refused: not a finite number", v.name));
         }
@@ -252,12 +233,12 @@ impl<M: Model> Instance<M> {
                 v.name, v.min, v.max
             ));
         }
-        fmi2OK
+        Status::Ok
     }
 
-    fn prepare_set(&mut self, func: &str, vrs: &[u32], ty: VarType, value: impl Fn(usize) -> f64) -> fmi2Status {
+    fn prepare_set(&mut self, func: &str, vrs: &[u32], ty: VarType, value: impl Fn(usize) -> f64) -> Status {
         if !self.check(func, allowed::SET) {
-            return fmi2Error;
+            return Status::Error;
         }
         // Everything is checked before anything is written: a refused call changes no value.
         // The common case, every value acceptable, is one pass of plain comparisons; only a
@@ -275,7 +256,7 @@ impl<M: Model> Instance<M> {
                 self.dirty = true;
                 self.params_dirty |= parameter;
             }
-            return fmi2OK;
+            return Status::Ok;
         }
         for (i, &vr) in vrs.iter().enumerate() {
             let v = match self.lookup(func, vr, ty) {
@@ -283,12 +264,12 @@ impl<M: Model> Instance<M> {
                 Err(s) => return s,
             };
             let s = self.check_settable(func, v);
-            if s != fmi2OK {
+            if s != Status::Ok {
                 return s;
             }
             if ty != VarType::Boolean {
                 let s = self.check_range(func, v, value(i));
-                if s != fmi2OK {
+                if s != Status::Ok {
                     return s;
                 }
             }
@@ -298,12 +279,12 @@ impl<M: Model> Instance<M> {
             self.dirty = true;
             self.params_dirty = true;
         }
-        fmi2OK
+        Status::Ok
     }
 
-    pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> fmi2Status {
+    pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
         let s = self.prepare_set("fmi2SetReal", vrs, VarType::Real, |i| vals[i]);
-        if s == fmi2OK {
+        if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_real_at(vr, x);
             }
@@ -311,9 +292,9 @@ impl<M: Model> Instance<M> {
         s
     }
 
-    pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> fmi2Status {
+    pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
         let s = self.prepare_set("fmi2SetInteger", vrs, VarType::Integer, |i| vals[i] as f64);
-        if s == fmi2OK {
+        if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_integer_at(vr, x);
             }
@@ -321,9 +302,9 @@ impl<M: Model> Instance<M> {
         s
     }
 
-    pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> fmi2Status {
+    pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
         let s = self.prepare_set("fmi2SetBoolean", vrs, VarType::Boolean, |_| 0.0);
-        if s == fmi2OK {
+        if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_boolean_at(vr, x != 0);
             }
@@ -331,10 +312,10 @@ impl<M: Model> Instance<M> {
         s
     }
 
-    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> fmi2Status {
+    pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
         const F: &str = "fmi2SetupExperiment";
         if !self.check(F, allowed::INSTANTIATED) {
-            return fmi2Error;
+            return Status::Error;
         }
         if !start.is_finite() {
             return self.fail(format_args!("{F}: startTime {start} is not finite"));
@@ -350,22 +331,22 @@ impl<M: Model> Instance<M> {
             }
         }
         self.time = start;
-        fmi2OK
+        Status::Ok
     }
 
-    pub fn enter_initialization_mode(&mut self) -> fmi2Status {
+    pub fn enter_initialization_mode(&mut self) -> Status {
         if !self.check("fmi2EnterInitializationMode", allowed::INSTANTIATED) {
-            return fmi2Error;
+            return Status::Error;
         }
         self.fsm = Fsm::InitializationMode;
         self.dirty = true;
-        fmi2OK
+        Status::Ok
     }
 
-    pub fn exit_initialization_mode(&mut self) -> fmi2Status {
+    pub fn exit_initialization_mode(&mut self) -> Status {
         const F: &str = "fmi2ExitInitializationMode";
         if !self.check(F, allowed::INIT_MODE) {
-            return fmi2Error;
+            return Status::Error;
         }
         let result = self
             .model
@@ -382,19 +363,19 @@ impl<M: Model> Instance<M> {
         self.refresh(F)
     }
 
-    pub fn terminate(&mut self) -> fmi2Status {
+    pub fn terminate(&mut self) -> Status {
         if !self.check("fmi2Terminate", allowed::TERMINATE) {
-            return fmi2Error;
+            return Status::Error;
         }
         self.fsm = Fsm::Terminated;
-        fmi2OK
+        Status::Ok
     }
 
     /// Back to the state after fmi2Instantiate: start values, time 0. Debug logging settings and
     /// FMU states handed out stay as they are.
-    pub fn reset(&mut self) -> fmi2Status {
+    pub fn reset(&mut self) -> Status {
         if !self.check("fmi2Reset", allowed::ANY) {
-            return fmi2Error;
+            return Status::Error;
         }
         self.values.reset_to_start(M::DESCRIPTION);
         self.model = M::new();
@@ -402,41 +383,7 @@ impl<M: Model> Instance<M> {
         self.dirty = true;
         self.params_dirty = true;
         self.fsm = Fsm::Instantiated;
-        fmi2OK
-    }
-
-    pub fn do_step(&mut self, t: f64, h: f64) -> fmi2Status {
-        const F: &str = "fmi2DoStep";
-        if !self.check(F, allowed::STEP_COMPLETE) {
-            return fmi2Error;
-        }
-        if !(h.is_finite() && h > 0.0) {
-            return self.fail(format_args!("{F}: communicationStepSize {h} must be finite and positive"));
-        }
-        if !t.is_finite() || (t - self.time).abs() > 1e-9 * self.time.abs().max(1.0) {
-            let now = self.time;
-            return self.fail(format_args!(
-                "{F}: currentCommunicationPoint {t} is not the FMU's time {now}"
-            ));
-        }
-        let s = self.refresh(F);
-        if s != fmi2OK {
-            return s;
-        }
-        match self.model.do_step(&mut self.values, t, h, &self.log) {
-            Ok(()) => {
-                self.time = t + h;
-                self.dirty = true;
-                fmi2OK
-            }
-            Err(f) => {
-                let s = self.apply_failure(F, f);
-                if s == fmi2Discard {
-                    self.fsm = Fsm::StepFailed;
-                }
-                s
-            }
-        }
+        Status::Ok
     }
 
     // ---- FMU states -------------------------------------------------------------------------
@@ -450,10 +397,10 @@ impl<M: Model> Instance<M> {
     }
 
     /// fmi2GetFMUstate: `*slot` is NULL (allocate) or a state of this instance (overwrite).
-    pub fn get_fmu_state(&mut self, slot: &mut *mut Snapshot<M>) -> fmi2Status {
+    pub fn get_fmu_state(&mut self, slot: &mut *mut Snapshot<M>) -> Status {
         const F: &str = "fmi2GetFMUstate";
         if !self.check(F, allowed::ANY) {
-            return fmi2Error;
+            return Status::Error;
         }
         let snap = self.snapshot();
         if slot.is_null() {
@@ -466,15 +413,15 @@ impl<M: Model> Instance<M> {
         } else {
             return self.fail(format_args!("{F}: *FMUstate is neither NULL nor a state of this instance"));
         }
-        fmi2OK
+        Status::Ok
     }
 
     // p is dereferenced only after owns(p) has found it among the live Boxes this instance made.
     #[allow(clippy::not_unsafe_ptr_arg_deref)]
-    pub fn set_fmu_state(&mut self, p: *mut Snapshot<M>) -> fmi2Status {
+    pub fn set_fmu_state(&mut self, p: *mut Snapshot<M>) -> Status {
         const F: &str = "fmi2SetFMUstate";
         if !self.check(F, allowed::ANY) {
-            return fmi2Error;
+            return Status::Error;
         }
         if !self.owns(p) {
             return self.fail(format_args!("{F}: not a state of this instance (NULL, freed or foreign)"));
@@ -487,16 +434,16 @@ impl<M: Model> Instance<M> {
         self.values.clone_from(&snap.values);
         self.model = snap.model.clone();
         self.params_dirty = true;
-        fmi2OK
+        Status::Ok
     }
 
-    pub fn free_fmu_state(&mut self, slot: &mut *mut Snapshot<M>) -> fmi2Status {
+    pub fn free_fmu_state(&mut self, slot: &mut *mut Snapshot<M>) -> Status {
         const F: &str = "fmi2FreeFMUstate";
         if !self.check(F, allowed::ANY) {
-            return fmi2Error;
+            return Status::Error;
         }
         if slot.is_null() {
-            return fmi2OK;
+            return Status::Ok;
         }
         let Some(i) = self.states.iter().position(|q| *q == *slot) else {
             return self.fail(format_args!("{F}: not a state of this instance (already freed or foreign)"));
@@ -505,12 +452,12 @@ impl<M: Model> Instance<M> {
         // SAFETY: allocated by Box::into_raw in get/deserialize, removed from the list once.
         drop(unsafe { Box::from_raw(p) });
         *slot = std::ptr::null_mut();
-        fmi2OK
+        Status::Ok
     }
 
-    fn encode(&mut self, func: &str, p: *mut Snapshot<M>) -> Result<Vec<u8>, fmi2Status> {
+    fn encode(&mut self, func: &str, p: *mut Snapshot<M>) -> Result<Vec<u8>, Status> {
         if !self.check(func, allowed::ANY) {
-            return Err(fmi2Error);
+            return Err(Status::Error);
         }
         if !self.owns(p) {
             return Err(self.fail(format_args!("{func}: not a state of this instance")));
@@ -519,22 +466,22 @@ impl<M: Model> Instance<M> {
         unsafe { &*p }.encode().map_err(|e| self.fail(format_args!("{func}: {e}")))
     }
 
-    pub fn serialized_size(&mut self, p: *mut Snapshot<M>, size: &mut usize) -> fmi2Status {
+    pub fn serialized_size(&mut self, p: *mut Snapshot<M>, size: &mut usize) -> Status {
         match self.encode("fmi2SerializedFMUstateSize", p) {
             Ok(bytes) => {
                 *size = bytes.len();
-                fmi2OK
+                Status::Ok
             }
             Err(s) => s,
         }
     }
 
-    pub fn serialize(&mut self, p: *mut Snapshot<M>, out: &mut [u8]) -> fmi2Status {
+    pub fn serialize(&mut self, p: *mut Snapshot<M>, out: &mut [u8]) -> Status {
         const F: &str = "fmi2SerializeFMUstate";
         match self.encode(F, p) {
             Ok(bytes) if bytes.len() <= out.len() => {
                 out[..bytes.len()].copy_from_slice(&bytes);
-                fmi2OK
+                Status::Ok
             }
             Ok(bytes) => self.fail(format_args!(
                 "{F}: buffer of {} bytes, the state needs {} (ask fmi2SerializedFMUstateSize)",
@@ -545,10 +492,10 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    pub fn deserialize(&mut self, buf: &[u8], slot: &mut *mut Snapshot<M>) -> fmi2Status {
+    pub fn deserialize(&mut self, buf: &[u8], slot: &mut *mut Snapshot<M>) -> Status {
         const F: &str = "fmi2DeSerializeFMUstate";
         if !self.check(F, allowed::ANY) {
-            return fmi2Error;
+            return Status::Error;
         }
         if !slot.is_null() && !self.owns(*slot) {
             return self.fail(format_args!("{F}: *FMUstate is neither NULL nor a state of this instance"));
@@ -565,13 +512,49 @@ impl<M: Model> Instance<M> {
             // SAFETY: owned, live.
             unsafe { **slot = snap };
         }
-        fmi2OK
+        Status::Ok
     }
 
     // ---- status -----------------------------------------------------------------------------
 
     pub fn check_status(&mut self, func: &str) -> bool {
         self.check(func, allowed::STATUS)
+    }
+}
+
+impl<M: CoSimulation> Instance<M> {
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        const F: &str = "fmi2DoStep";
+        if !self.check(F, allowed::STEP_COMPLETE) {
+            return Status::Error;
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return self.fail(format_args!("{F}: communicationStepSize {h} must be finite and positive"));
+        }
+        if !t.is_finite() || (t - self.time).abs() > 1e-9 * self.time.abs().max(1.0) {
+            let now = self.time;
+            return self.fail(format_args!(
+                "{F}: currentCommunicationPoint {t} is not the FMU's time {now}"
+            ));
+        }
+        let s = self.refresh(F);
+        if s != Status::Ok {
+            return s;
+        }
+        match self.model.do_step(&mut self.values, t, h, &self.log) {
+            Ok(()) => {
+                self.time = t + h;
+                self.dirty = true;
+                Status::Ok
+            }
+            Err(f) => {
+                let s = self.apply_failure(F, f);
+                if s == Status::Discard {
+                    self.fsm = Fsm::StepFailed;
+                }
+                s
+            }
+        }
     }
 }
 

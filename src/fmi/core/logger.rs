@@ -1,10 +1,27 @@
-//! Logging through the master's fmi2CallbackLogger, with the instance name, filtered by the log
+//! Logging through the master's logger callback, with the instance name, filtered by the log
 //! categories of the model description. Messages are formatted into a fixed stack buffer (no heap,
-//! bounded length) and passed as the single argument of a "%s" format.
+//! bounded length). The filter is common to every interface; only the [`Sink`], the callback's C
+//! shape, differs between FMI 2.0 and 3.0.
 
-use super::types::*;
-use std::ffi::CStr;
+use super::state::Status;
+use std::ffi::{c_char, c_int, c_void, CStr};
 use std::fmt::{self, Write};
+
+/// FMI 2.0's fmi2CallbackLogger: (environment, instance name, status, category, printf format,
+/// ...). This layer always passes "%s" and the text as its one argument, so no '%' in a message
+/// can be misread.
+pub type Fmi2LogFn = unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+/// FMI 3.0's fmi3LogMessageCallback: (instance environment, status, category, message). It has no
+/// instance name, so the message starts with it ("[name] ...").
+pub type Fmi3LogFn = unsafe extern "C" fn(*mut c_void, c_int, *const c_char, *const c_char);
+
+/// Where messages go: the master's callback of one FMI version, with its environment pointer.
+#[derive(Clone, Copy)]
+pub enum Sink {
+    None,
+    Fmi2(Fmi2LogFn, *mut c_void),
+    Fmi3(Fmi3LogFn, *mut c_void),
+}
 
 /// Longest message handed to the master, in bytes, without the terminating NUL.
 pub const MAX_MESSAGE: usize = 500;
@@ -65,10 +82,9 @@ impl<const N: usize> Write for BoundedText<N> {
     }
 }
 
-/// The master's logger and the filter set with fmi2SetDebugLogging.
+/// The master's logger and the filter set with fmi2SetDebugLogging / fmi3SetDebugLogging.
 pub struct Logger {
-    callback: fmi2CallbackLogger,
-    environment: fmi2ComponentEnvironment,
+    sink: Sink,
     instance_name: BoundedText<MAX_NAME>,
     categories: &'static [&'static str],
     enabled: u64,
@@ -78,19 +94,13 @@ pub struct Logger {
 impl Logger {
     /// # Safety
     /// `instance_name` must be NULL or a NUL-terminated string.
-    pub unsafe fn new(
-        functions: Option<&fmi2CallbackFunctions>,
-        instance_name: fmi2String,
-        categories: &'static [&'static str],
-        logging_on: bool,
-    ) -> Self {
+    pub unsafe fn new(sink: Sink, instance_name: *const c_char, categories: &'static [&'static str], logging_on: bool) -> Self {
         let mut name = BoundedText::new();
         if !instance_name.is_null() {
             let _ = name.write_str(&CStr::from_ptr(instance_name).to_string_lossy());
         }
         let mut l = Logger {
-            callback: functions.and_then(|f| f.logger),
-            environment: functions.map_or(std::ptr::null_mut(), |f| f.componentEnvironment),
+            sink,
             instance_name: name,
             categories,
             enabled: 0,
@@ -98,6 +108,12 @@ impl Logger {
         };
         l.set_all(logging_on);
         l
+    }
+
+    /// A logger that logs nothing (for in-process use of a model, without a master).
+    pub fn silent() -> Self {
+        // SAFETY: a NULL instance name.
+        unsafe { Self::new(Sink::None, std::ptr::null(), &[], false) }
     }
 
     pub fn instance_name(&self) -> &str {
@@ -124,18 +140,19 @@ impl Logger {
                 .is_some_and(|i| i < 64 && self.enabled & (1 << i) != 0)
     }
 
+    fn has_sink(&self) -> bool {
+        !matches!(self.sink, Sink::None)
+    }
+
     /// Would a message of this category reach the master? (Errors and discards always do.)
-    pub fn wants(&self, status: fmi2Status, category: &str) -> bool {
-        self.callback.is_some()
-            && (matches!(status, fmi2Status::fmi2Error | fmi2Status::fmi2Fatal | fmi2Status::fmi2Discard)
-                || self.is_enabled(category))
+    pub fn wants(&self, status: Status, category: &str) -> bool {
+        self.has_sink() && (status >= Status::Discard || self.is_enabled(category))
     }
 
     #[inline]
-    pub fn log(&self, status: fmi2Status, category: &'static str, args: fmt::Arguments) {
+    pub fn log(&self, status: Status, category: &'static str, args: fmt::Arguments) {
         // Fast exit without a call when logging is off (every FMI call traces itself).
-        let always = matches!(status, fmi2Status::fmi2Error | fmi2Status::fmi2Fatal | fmi2Status::fmi2Discard);
-        if self.callback.is_none() || !(always || self.logging_on) {
+        if !self.has_sink() || !(status >= Status::Discard || self.logging_on) {
             return;
         }
         self.emit(status, category, args);
@@ -143,47 +160,48 @@ impl Logger {
 
     #[cold]
     #[inline(never)]
-    fn emit(&self, status: fmi2Status, category: &'static str, args: fmt::Arguments) {
+    fn emit(&self, status: Status, category: &'static str, args: fmt::Arguments) {
         if !self.wants(status, category) {
             return;
         }
-        let msg = BoundedText::<{ MAX_MESSAGE + 1 }>::from_fmt(args);
         let cat = BoundedText::<64>::from_fmt(format_args!("{category}"));
-        if let Some(cb) = self.callback {
-            // SAFETY: the callback is the master's, called with NUL-terminated strings that
-            // outlive the call and a format consuming exactly one string argument.
-            unsafe {
-                cb(
-                    self.environment,
-                    self.instance_name.as_cstr().as_ptr(),
-                    status as libc::c_int,
-                    cat.as_cstr().as_ptr(),
-                    c"%s".as_ptr(),
-                    msg.as_cstr().as_ptr(),
-                );
+        match self.sink {
+            Sink::None => {}
+            Sink::Fmi2(cb, env) => {
+                let msg = BoundedText::<{ MAX_MESSAGE + 1 }>::from_fmt(args);
+                // SAFETY: the callback is the master's, called with NUL-terminated strings that
+                // outlive the call and a format consuming exactly one string argument.
+                unsafe {
+                    cb(env, self.instance_name.as_cstr().as_ptr(), status as c_int, cat.as_cstr().as_ptr(), c"%s".as_ptr(), msg.as_cstr().as_ptr());
+                }
+            }
+            Sink::Fmi3(cb, env) => {
+                let msg = BoundedText::<{ MAX_MESSAGE + 1 }>::from_fmt(format_args!("[{}] {args}", self.instance_name.as_str()));
+                // SAFETY: the master's callback, with NUL-terminated strings that outlive the call.
+                unsafe { cb(env, status as c_int, cat.as_cstr().as_ptr(), msg.as_cstr().as_ptr()) }
             }
         }
     }
 
     #[inline]
     pub fn error(&self, args: fmt::Arguments) {
-        self.log(fmi2Status::fmi2Error, CAT_ERROR, args)
+        self.log(Status::Error, CAT_ERROR, args)
     }
     #[inline]
     pub fn discard(&self, args: fmt::Arguments) {
-        self.log(fmi2Status::fmi2Discard, CAT_DISCARD, args)
+        self.log(Status::Discard, CAT_DISCARD, args)
     }
     #[inline]
     pub fn warning(&self, args: fmt::Arguments) {
-        self.log(fmi2Status::fmi2Warning, CAT_WARNING, args)
+        self.log(Status::Warning, CAT_WARNING, args)
     }
     /// A model event (singular attitude, saturation): status OK, category logEvents.
     #[inline]
     pub fn event(&self, args: fmt::Arguments) {
-        self.log(fmi2Status::fmi2OK, CAT_EVENTS, args)
+        self.log(Status::Ok, CAT_EVENTS, args)
     }
     #[inline]
     pub fn trace(&self, args: fmt::Arguments) {
-        self.log(fmi2Status::fmi2OK, CAT_ALL, args)
+        self.log(Status::Ok, CAT_ALL, args)
     }
 }

@@ -10,7 +10,8 @@ use serde::{de::DeserializeOwned, Serialize};
 pub enum Phase {
     /// Initialization mode: parameters and inputs as set so far; no step taken yet.
     Initialization,
-    /// At a communication point after fmi2ExitInitializationMode.
+    /// After initialization: at a communication point (CS) or in event or continuous-time mode
+    /// (ME).
     Stepping,
 }
 
@@ -24,7 +25,7 @@ pub enum Failure {
 
 pub type ModelResult = Result<(), Failure>;
 
-/// A model exported as an FMI 2.0 Co-Simulation slave.
+/// What every exported model provides, whatever the interface (CS, ME) and FMI version.
 ///
 /// All state that must survive fmi2GetFMUstate/SetFMUstate and serialization lives in `Self`
 /// (serde) and in the [`Values`] the layer keeps; nothing else.
@@ -61,7 +62,10 @@ pub trait Model: Clone + Serialize + DeserializeOwned + 'static {
     /// Called once at fmi2ExitInitializationMode (after `check_parameters`): take the initial state
     /// from the parameters.
     fn exit_initialization(&mut self, values: &mut Values, log: &Logger) -> ModelResult;
+}
 
+/// A model exported for Co-Simulation: it integrates itself over a communication step.
+pub trait CoSimulation: Model {
     /// Advances from `time` to `time + h`, inputs held. On `Err` the model must have changed
     /// neither itself nor `values` (compute into locals, commit on success): the instance then
     /// stays at the last successful communication point.

@@ -2,6 +2,8 @@
 //! so that the FMUs build without bindgen or libclang.
 #![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
 
+use crate::fmi::core::logger::Fmi2LogFn;
+use crate::fmi::core::state::Status;
 use libc::{c_char, c_int, c_uint, c_void, size_t};
 
 pub type fmi2Component = *mut c_void;
@@ -30,6 +32,17 @@ pub enum fmi2Status {
     fmi2Pending = 5,
 }
 
+impl From<Status> for fmi2Status {
+    fn from(s: Status) -> Self {
+        match s {
+            Status::Ok => fmi2Status::fmi2OK,
+            Status::Warning => fmi2Status::fmi2Warning,
+            Status::Discard => fmi2Status::fmi2Discard,
+            Status::Error => fmi2Status::fmi2Error,
+        }
+    }
+}
+
 /// fmi2Type, as an integer: a master may pass any value, and an out-of-range enum is UB in Rust.
 pub type fmi2Type = c_int;
 pub const fmi2ModelExchange: fmi2Type = 0;
@@ -42,18 +55,9 @@ pub const fmi2PendingStatus: fmi2StatusKind = 1;
 pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
 pub const fmi2Terminated: fmi2StatusKind = 3;
 
-/// The master's logger. The message is a printf format; this crate always passes "%s" and the
-/// text as its one argument, so no '%' in a message can be misread.
-pub type fmi2CallbackLogger = Option<
-    unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        c_int,
-        fmi2String,
-        fmi2String,
-        ...
-    ),
->;
+/// The master's logger (the core's [`Fmi2LogFn`]). The message is a printf format; this crate
+/// always passes "%s" and the text as its one argument, so no '%' in a message can be misread.
+pub type fmi2CallbackLogger = Option<Fmi2LogFn>;
 pub type fmi2CallbackAllocateMemory = Option<unsafe extern "C" fn(size_t, size_t) -> *mut c_void>;
 pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(*mut c_void)>;
 pub type fmi2StepFinished = Option<unsafe extern "C" fn(fmi2ComponentEnvironment, c_int)>;

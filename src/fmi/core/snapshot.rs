@@ -1,4 +1,4 @@
-//! FMU states (fmi2GetFMUstate and friends) and their serialized form.
+//! FMU states (fmi2GetFMUstate / fmi3GetFMUState and friends) and their serialized form.
 //!
 //! Serialized format, version 1 (documented in docs/state-format.md):
 //!
@@ -16,6 +16,7 @@
 
 use super::description::Values;
 use super::model::Model;
+pub use super::state::Fsm;
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: &[u8; 8] = b"SHSMCFMU";
@@ -27,18 +28,6 @@ pub const MAGIC: &[u8; 8] = b"SHSMCFMU";
 pub const FORMAT_VERSION: u32 = 5;
 const HEADER: usize = 16;
 const TRAILER: usize = 4;
-
-/// The FMI 2.0 Co-Simulation states this layer can be in (doStep is synchronous, so
-/// stepInProgress and stepCanceled never occur; fmi2Fatal is never returned).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Fsm {
-    Instantiated = 1,
-    InitializationMode = 2,
-    StepComplete = 4,
-    StepFailed = 8,
-    Terminated = 16,
-    Error = 32,
-}
 
 /// Everything an FMU state holds.
 #[derive(Clone, Serialize, Deserialize)]

@@ -1,77 +1,26 @@
-//! The FMI 2.0 Co-Simulation C functions, generic over the model. [`export_fmi2!`] instantiates
-//! them with `#[no_mangle]` in a cdylib. Each one checks its pointers, catches any panic (none
-//! crosses the C ABI) and hands a checked call to [`Instance`].
+//! The FMI 2.0 C functions, generic over the model. [`export_fmi2!`] instantiates them with
+//! `#[no_mangle]` in a cdylib. Each one checks its pointers, catches any panic (none crosses the
+//! C ABI) and hands a checked call to the core's [`Instance`].
 
-use super::instance::{allowed, Instance};
-use super::logger::Logger;
-use super::model::Model;
-use super::snapshot::Snapshot;
-use super::types::fmi2Status::*;
 use super::types::*;
+use crate::fmi::core::ffi::{self, slice, slice_mut};
+use crate::fmi::core::instance::Instance;
+use crate::fmi::core::logger::{Logger, Sink};
+use crate::fmi::core::model::{CoSimulation, Model};
+use crate::fmi::core::snapshot::Snapshot;
+use crate::fmi::core::state::{allowed, Mask, Status, Version};
 use std::ffi::CStr;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-/// The instance behind a component pointer, if it is one of this model's.
+/// Runs `f` on the instance behind `c` (the core's guarded entry, FMI 2.0 tag).
 ///
 /// # Safety
 /// `c` must be NULL or a pointer returned by this library's fmi2Instantiate and not yet freed.
-unsafe fn instance<'a, M: Model>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
-    if c.is_null() {
-        return None;
-    }
-    let inst = &mut *(c as *mut Instance<M>);
-    inst.magic_ok().then_some(inst)
+pub unsafe fn guarded<M: Model>(c: fmi2Component, func: &'static str, f: impl FnOnce(&mut Instance<M>) -> Status) -> fmi2Status {
+    ffi::guarded(c, Version::Fmi2, func, f).into()
 }
 
-/// Runs `f` on the instance behind `c`, logging the call (category logAll) and turning a panic
-/// into fmi2Error. A NULL or foreign component yields fmi2Error (no instance, so nothing to log to).
-///
-/// # Safety
-/// As [`instance`].
-pub unsafe fn guarded<M: Model>(
-    c: fmi2Component,
-    func: &'static str,
-    f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
-) -> fmi2Status {
-    let Some(inst) = instance::<M>(c) else {
-        return fmi2Error;
-    };
-    let ptr: *mut Instance<M> = inst;
-    match catch_unwind(AssertUnwindSafe(|| {
-        let inst = &mut *ptr;
-        inst.log.trace(format_args!("{func}"));
-        f(inst)
-    })) {
-        Ok(s) => s,
-        Err(_) => {
-            let inst = &mut *ptr;
-            inst.fail(format_args!("{func}: internal error (a panic was caught); call fmi2Reset or fmi2FreeInstance"))
-        }
-    }
-}
-
-/// A C array as a slice: empty for n = 0 (whatever the pointer), None for NULL with n > 0.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
-    if n == 0 {
-        Some(&[])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts(p, n))
-    }
-}
-
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
-    if n == 0 {
-        Some(&mut [])
-    } else if p.is_null() {
-        None
-    } else {
-        Some(std::slice::from_raw_parts_mut(p, n))
-    }
-}
-
-fn null_array<M: Model>(inst: &mut Instance<M>, func: &str, n: usize) -> fmi2Status {
+fn null_array<M: Model>(inst: &mut Instance<M>, func: &str, n: usize) -> Status {
     inst.fail(format_args!("{func}: NULL array with nvr = {n}"))
 }
 
@@ -96,7 +45,11 @@ pub unsafe fn instantiate<M: Model>(
 ) -> fmi2Component {
     let result = catch_unwind(AssertUnwindSafe(|| {
         let functions = functions.as_ref();
-        let log = Logger::new(functions, instance_name, M::DESCRIPTION.log_categories, logging_on != 0);
+        let sink = match functions.and_then(|f| f.logger.map(|cb| (cb, f.componentEnvironment))) {
+            Some((cb, env)) => Sink::Fmi2(cb, env),
+            None => Sink::None,
+        };
+        let log = Logger::new(sink, instance_name, M::DESCRIPTION.log_categories, logging_on != 0);
         const F: &str = "fmi2Instantiate";
         if functions.is_none() {
             return std::ptr::null_mut(); // no logger to say why
@@ -123,7 +76,7 @@ pub unsafe fn instantiate<M: Model>(
             return std::ptr::null_mut();
         }
         log.trace(format_args!("{F}: {} instantiated", M::DESCRIPTION.model_identifier));
-        Box::into_raw(Box::new(Instance::<M>::new(log))) as fmi2Component
+        Box::into_raw(Box::new(Instance::<M>::new(log, Version::Fmi2))) as fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -131,12 +84,7 @@ pub unsafe fn instantiate<M: Model>(
 /// # Safety
 /// `c` NULL or a live component of this library.
 pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
-    if let Some(inst) = instance::<M>(c) {
-        inst.log.trace(format_args!("fmi2FreeInstance"));
-        let b = Box::from_raw(inst as *mut Instance<M>);
-        // A panic in a model's Drop must not unwind into the master.
-        let _ = catch_unwind(AssertUnwindSafe(move || drop(b)));
-    }
+    ffi::free::<M>(c, Version::Fmi2, "fmi2FreeInstance")
 }
 
 /// # Safety
@@ -150,14 +98,14 @@ pub unsafe fn set_debug_logging<M: Model>(
     guarded::<M>(c, "fmi2SetDebugLogging", |inst| {
         const F: &str = "fmi2SetDebugLogging";
         if !inst.check(F, allowed::ANY) {
-            return fmi2Error;
+            return Status::Error;
         }
         let Some(cats) = slice(categories, n) else {
             return inst.fail(format_args!("{F}: NULL categories with nCategories = {n}"));
         };
         if on == 0 || cats.is_empty() {
             inst.log.set_all(on != 0);
-            return fmi2OK;
+            return Status::Ok;
         }
         let mut mask = 0u64;
         for &cat in cats {
@@ -176,7 +124,7 @@ pub unsafe fn set_debug_logging<M: Model>(
             }
         }
         inst.log.set_only(mask);
-        fmi2OK
+        Status::Ok
     })
 }
 
@@ -316,14 +264,14 @@ pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, buf: *const fmi2
     })
 }
 
-/// Functions this FMU does not provide (the XML says so): fmi2Error, with the reason.
+/// Functions this FMU does not provide (the XML says so): Status::Error, with the reason.
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn unsupported<M: Model>(c: fmi2Component, func: &'static str, mask: u8, why: &'static str) -> fmi2Status {
+pub unsafe fn unsupported<M: Model>(c: fmi2Component, func: &'static str, mask: Mask, why: &'static str) -> fmi2Status {
     guarded::<M>(c, func, |inst| {
         if !inst.check(func, mask) {
-            return fmi2Error;
+            return Status::Error;
         }
         inst.fail(format_args!("{func} is not supported: {why}"))
     })
@@ -331,16 +279,16 @@ pub unsafe fn unsupported<M: Model>(c: fmi2Component, func: &'static str, mask: 
 
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn do_step<M: Model>(c: fmi2Component, t: f64, h: f64, _no_prior: fmi2Boolean) -> fmi2Status {
+pub unsafe fn do_step<M: CoSimulation>(c: fmi2Component, t: f64, h: f64, _no_prior: fmi2Boolean) -> fmi2Status {
     guarded::<M>(c, "fmi2DoStep", |inst| inst.do_step(t, h))
 }
 
-fn no_status<M: Model>(inst: &mut Instance<M>, func: &str, kind: fmi2StatusKind) -> fmi2Status {
-    // FMI 2.0 section 4.2.3: a status the FMU does not provide yields fmi2Discard.
+fn no_status<M: Model>(inst: &mut Instance<M>, func: &str, kind: fmi2StatusKind) -> Status {
+    // FMI 2.0 section 4.2.3: a status the FMU does not provide yields Status::Discard.
     inst.log.discard(format_args!(
         "{func}: status kind {kind} is not available (doStep never returns fmi2Pending)"
     ));
-    fmi2Discard
+    Status::Discard
 }
 
 macro_rules! status_getter {
@@ -350,7 +298,7 @@ macro_rules! status_getter {
         pub unsafe fn $name<M: Model>(c: fmi2Component, $kind: fmi2StatusKind, value: *mut $t) -> fmi2Status {
             guarded::<M>(c, $func, |$inst| {
                 if !$inst.check_status($func) {
-                    return fmi2Error;
+                    return Status::Error;
                 }
                 let Some(value) = value.as_mut() else {
                     return $inst.fail(format_args!("{}: value is NULL", $func));
@@ -358,7 +306,7 @@ macro_rules! status_getter {
                 match $body {
                     Some(v) => {
                         *value = v;
-                        fmi2OK
+                        Status::Ok
                     }
                     None => no_status($inst, $func, $kind),
                 }
@@ -372,15 +320,15 @@ status_getter!(get_integer_status, "fmi2GetIntegerStatus", i32, |inst, kind| { l
 status_getter!(get_boolean_status, "fmi2GetBooleanStatus", i32, |inst, kind| (kind == fmi2Terminated).then_some(fmi2False));
 status_getter!(get_string_status, "fmi2GetStringStatus", fmi2String, |inst, kind| { let _ = (&inst, kind); None::<fmi2String> });
 
-/// Exports the whole FMI 2.0 Co-Simulation function set of a [`Model`](crate::fmi2::Model)
+/// Exports the whole FMI 2.0 Co-Simulation function set of a [`CoSimulation`](crate::fmi::CoSimulation) model
 /// from a cdylib: `spherical_hsmc::export_fmi2!(MyModel);`
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
         const _: () = {
-            use $crate::fmi2::abi as a;
-            use $crate::fmi2::instance::allowed;
-            use $crate::fmi2::types::*;
+            use $crate::fmi::fmi2::abi as a;
+            use $crate::fmi::core::state::allowed;
+            use $crate::fmi::fmi2::types::*;
             type M = $model;
             const NO_DIRECTIONAL: &str = "providesDirectionalDerivative is false";
             const NO_DERIVATIVES: &str = "canInterpolateInputs is false and maxOutputDerivativeOrder is 0";
