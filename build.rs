@@ -66,8 +66,19 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
     if identifier != model {
         return Err(format!("modelIdentifier {identifier} != file name {model}"));
     }
-    if root.children().any(|n| n.has_tag_name("ModelExchange")) {
-        return Err("this layer exports Co-Simulation only".into());
+    let me = root.children().find(|n| n.has_tag_name("ModelExchange"));
+    if let Some(me) = me {
+        if attr(me, "modelIdentifier")? != identifier {
+            return Err("ModelExchange and CoSimulation must share the modelIdentifier (one library)".into());
+        }
+    }
+    let event_indicators: usize = root
+        .attribute("numberOfEventIndicators")
+        .unwrap_or("0")
+        .parse()
+        .map_err(|e| format!("numberOfEventIndicators: {e}"))?;
+    if me.is_none() && event_indicators != 0 {
+        return Err("event indicators without <ModelExchange>".into());
     }
 
     let categories: Vec<&str> = root
@@ -89,6 +100,8 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
     let mut consts = String::new();
     let mut names = HashSet::new();
     let mut outputs = BTreeSet::new();
+    // (1-based index of the derivative, 1-based index of its state) from `derivative=`
+    let mut derivatives = Vec::new();
     for (i, v) in vars.iter().enumerate() {
         let name = attr(*v, "name")?;
         let vr: usize = attr(*v, "valueReference")?.parse().map_err(|e| format!("{name}: {e}"))?;
@@ -141,6 +154,15 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
         if needs_start && start == "Start::None" {
             return Err(format!("{name}: needs a start value"));
         }
+        if let Some(state) = elem.attribute("derivative") {
+            let state: usize = state.parse().map_err(|e| format!("{name}: derivative: {e}"))?;
+            let sv = state.checked_sub(1).and_then(|k| vars.get(k)).ok_or(format!("{name}: derivative {state}: no such variable"))?;
+            let sv_elem = sv.children().find(|n| n.is_element()).map(|n| n.tag_name().name());
+            if sv_elem != Some("Real") || sv.attribute("variability").unwrap_or("continuous") != "continuous" {
+                return Err(format!("{name}: derivative {state} is not a continuous Real"));
+            }
+            derivatives.push((i + 1, state));
+        }
         let min = float(elem.attribute("min"), f64::NEG_INFINITY)?;
         let max = float(elem.attribute("max"), f64::INFINITY)?;
         let initial = match initial {
@@ -173,6 +195,29 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
         return Err(format!("ModelStructure/Outputs {listed:?} != outputs {outputs:?}"));
     }
 
+    // ModelStructure/Derivatives lists exactly the variables with `derivative=`; its order is the
+    // order of the state vector.
+    let listed_derivatives: Vec<usize> = root
+        .descendants()
+        .filter(|n| n.has_tag_name("Derivatives"))
+        .flat_map(|n| n.children().filter(|c| c.has_tag_name("Unknown")))
+        .map(|u| attr(u, "index").and_then(|s| s.parse().map_err(|e| format!("{e}"))))
+        .collect::<Result<_, _>>()?;
+    let mut states = String::new();
+    for &d in &listed_derivatives {
+        let (_, state) = derivatives
+            .iter()
+            .find(|(dv, _)| *dv == d)
+            .ok_or(format!("ModelStructure/Derivatives: index {d} has no derivative attribute"))?;
+        write!(states, "ContinuousState {{ state: {}, derivative: {} }}, ", state - 1, d - 1).unwrap();
+    }
+    if listed_derivatives.len() != derivatives.len() {
+        return Err(format!("ModelStructure/Derivatives lists {} of the {} derivatives", listed_derivatives.len(), derivatives.len()));
+    }
+    if me.is_some() && derivatives.is_empty() {
+        return Err("<ModelExchange> without continuous states".into());
+    }
+
     // InitialUnknowns may only depend on what is known in initialization mode: inputs and
     // parameters with a start value (FMI 2.0 section 2.2.8). No `dependencies` means all knowns.
     for u in root
@@ -194,6 +239,7 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
         }
     }
 
+    let has_me = me.is_some();
     let n = vars.len();
     let cats = categories.iter().map(|c| format!("{c:?}")).collect::<Vec<_>>().join(", ");
     Ok(format!(
@@ -205,7 +251,8 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
          static VARIABLES: [Variable; {n}] = [\n{table}];\n\n\
          pub static DESCRIPTION: ModelDescription = ModelDescription {{\n    \
          model_name: {model_name:?},\n    model_identifier: {identifier:?},\n    guid: {guid:?},\n    \
-         variables: &VARIABLES,\n    log_categories: &[{cats}],\n}};\n\n\
+         variables: &VARIABLES,\n    log_categories: &[{cats}],\n    \
+         model_exchange: {has_me},\n    states: &[{states}],\n    event_indicators: {event_indicators},\n}};\n\n\
          /// The model description itself, as shipped in the FMU.\n\
          pub const XML: &str = include_str!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/modelDescription/{model}.xml\"));\n"
     ))

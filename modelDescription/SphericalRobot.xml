@@ -11,14 +11,28 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="SphericalRobot"
-  guid="{5b0f3a54-8c1e-4f0e-9d7a-2f6b1c9e4a01}"
+  guid="{5b0f3a54-8c1e-4f0e-9d7a-2f6b1c9e4a02}"
   description="Attitude dynamics of a spherical underwater exploring robot, eq. (28) of Liu (2020)"
   author="spherical-hsmc contributors"
   version="0.1.0"
   license="MIT OR Apache-2.0"
   generationTool="hand-written (spherical-hsmc)"
   variableNamingConvention="flat"
-  numberOfEventIndicators="0">
+  numberOfEventIndicators="1">
+
+  <!-- Model Exchange: the master integrates eq. (28)'s z1..z8 (phi, theta, psi, p, q, r,
+       omega_sleeve, alpha) with its own solver; the one event indicator, cos(theta)^2 - 1e-6,
+       crosses zero 1 mrad before the Euler singularity theta = +-pi/2, where the simulation is
+       terminated with a message (Co-Simulation integrates a quaternion and goes on). -->
+  <ModelExchange
+    modelIdentifier="SphericalRobot"
+    needsExecutionTool="false"
+    completedIntegratorStepNotNeeded="true"
+    canBeInstantiatedOnlyOncePerProcess="false"
+    canNotUseMemoryManagementFunctions="true"
+    canGetAndSetFMUstate="true"
+    canSerializeFMUstate="true"
+    providesDirectionalDerivative="false"/>
 
   <CoSimulation
     modelIdentifier="SphericalRobot"
@@ -97,13 +111,13 @@
       <Real unit="rad"/></ScalarVariable>
     <ScalarVariable name="phi_dot" valueReference="13" causality="output" variability="continuous" initial="calculated"
       description="Roll rate, eq. (5)">
-      <Real unit="rad/s"/></ScalarVariable>
+      <Real unit="rad/s" derivative="6"/></ScalarVariable>
     <ScalarVariable name="theta_dot" valueReference="14" causality="output" variability="continuous" initial="calculated"
       description="Pitch rate, eq. (5)">
-      <Real unit="rad/s"/></ScalarVariable>
+      <Real unit="rad/s" derivative="7"/></ScalarVariable>
     <ScalarVariable name="psi_dot" valueReference="15" causality="output" variability="continuous" initial="calculated"
       description="Yaw rate, eq. (5)">
-      <Real unit="rad/s"/></ScalarVariable>
+      <Real unit="rad/s" derivative="8"/></ScalarVariable>
 
     <!-- Inertias: ESTIMATES, not from the paper (which gives none); shared/notes/findings.md,
          a 0.4 m neutrally buoyant sphere. I1z = I1y by eqs. (15), (20); I2z = I2y by eq. (17). -->
@@ -163,26 +177,59 @@
     <ScalarVariable name="sleeve_model" valueReference="32" causality="parameter" variability="fixed" initial="exact"
       description="Sleeve equation: 0 = published eq. (28), z7' = -2 k4 tau1; 1 = torque balance, alpha'' = -(k1 + k4) tau1">
       <Integer start="0" min="0" max="1"/></ScalarVariable>
+
+    <!-- The derivatives of z4..z8 of eq. (28) (z1'..z3' are phi_dot, theta_dot, psi_dot), for
+         Model Exchange; Co-Simulation computes them too, from the state and the inputs. -->
+    <ScalarVariable name="der_p" valueReference="33" causality="local" variability="continuous" initial="calculated"
+      description="z4' = k1 tau1 + w1, eq. (28) with the disturbances of eq. (31)">
+      <Real unit="rad/s2" derivative="9"/></ScalarVariable>
+    <ScalarVariable name="der_q" valueReference="34" causality="local" variability="continuous" initial="calculated"
+      description="z5' = k2 tau2 cos z8 + w2, eq. (28)">
+      <Real unit="rad/s2" derivative="10"/></ScalarVariable>
+    <ScalarVariable name="der_r" valueReference="35" causality="local" variability="continuous" initial="calculated"
+      description="z6' = k3 tau2 sin z8 + w3, eq. (28)">
+      <Real unit="rad/s2" derivative="11"/></ScalarVariable>
+    <ScalarVariable name="der_omega_sleeve" valueReference="36" causality="local" variability="continuous" initial="calculated"
+      description="z7' = -2 k4 tau1, eq. (28) (or the torque balance, sleeve_model = 1)">
+      <Real unit="rad/s2" derivative="12"/></ScalarVariable>
+    <ScalarVariable name="der_alpha" valueReference="37" causality="local" variability="continuous" initial="calculated"
+      description="z8' = z4 + z7, eq. (28)">
+      <Real unit="rad/s" derivative="13"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
+    <!-- Indices (1-based): inputs tau1 1, tau2 2, d1 3, d2 4, d3 5; states phi 6, theta 7, psi 8,
+         p 9, q 10, r 11, omega_sleeve 12, alpha 13. The outputs depend on the states only (no
+         direct feedthrough from the torques). -->
     <Outputs>
-      <Unknown index="6" dependencies=""/>
-      <Unknown index="7" dependencies=""/>
-      <Unknown index="8" dependencies=""/>
-      <Unknown index="9" dependencies=""/>
-      <Unknown index="10" dependencies=""/>
-      <Unknown index="11" dependencies=""/>
-      <Unknown index="12" dependencies=""/>
-      <Unknown index="13" dependencies=""/>
-      <Unknown index="14" dependencies=""/>
-      <Unknown index="15" dependencies=""/>
-      <Unknown index="16" dependencies=""/>
+      <Unknown index="6" dependencies="6"/>
+      <Unknown index="7" dependencies="7"/>
+      <Unknown index="8" dependencies="8"/>
+      <Unknown index="9" dependencies="9"/>
+      <Unknown index="10" dependencies="10"/>
+      <Unknown index="11" dependencies="11"/>
+      <Unknown index="12" dependencies="12"/>
+      <Unknown index="13" dependencies="13"/>
+      <Unknown index="14" dependencies="6 7 9 10 11"/>
+      <Unknown index="15" dependencies="6 10 11"/>
+      <Unknown index="16" dependencies="6 7 10 11"/>
     </Outputs>
+    <!-- The order of the derivatives is the order of the state vector: z1..z8 of eq. (28). -->
+    <Derivatives>
+      <Unknown index="14" dependencies="6 7 9 10 11"/>
+      <Unknown index="15" dependencies="6 10 11"/>
+      <Unknown index="16" dependencies="6 7 10 11"/>
+      <Unknown index="34" dependencies="1 3 5 7"/>
+      <Unknown index="35" dependencies="2 4 5 6 7 13"/>
+      <Unknown index="36" dependencies="2 4 5 6 7 13"/>
+      <Unknown index="37" dependencies="1"/>
+      <Unknown index="38" dependencies="9 12"/>
+    </Derivatives>
     <!-- At initialization the outputs are the start parameters and eq. (5) of them, never the
-         inputs (no algebraic loop through the plant); k1, k2, k4 are eq. (26) of the inertias.
-         Indices (1-based): I1x 17, I1y 18, I2x 19, I2y 20, I3x 21, phi0 22, theta0 23, psi0 24,
-         p0 25, q0 26, r0 27, omega_sleeve0 28, alpha0 29. -->
+         inputs (no algebraic loop through the plant); k1, k2, k4 are eq. (26) of the inertias; the
+         derivatives also depend on the inputs, as eq. (28) does. Indices: I1x 17, I1y 18, I2x 19,
+         I2y 20, I3x 21, phi0 22, theta0 23, psi0 24, p0 25, q0 26, r0 27, omega_sleeve0 28,
+         alpha0 29, sleeve_model 33. -->
     <InitialUnknowns>
       <Unknown index="6" dependencies="22"/>
       <Unknown index="7" dependencies="23"/>
@@ -198,6 +245,11 @@
       <Unknown index="30" dependencies="17"/>
       <Unknown index="31" dependencies="18 20"/>
       <Unknown index="32" dependencies="19 21"/>
+      <Unknown index="34" dependencies="1 3 5 17 23"/>
+      <Unknown index="35" dependencies="2 4 5 18 20 22 23 29"/>
+      <Unknown index="36" dependencies="2 4 5 18 20 22 23 29"/>
+      <Unknown index="37" dependencies="1 17 19 21 33"/>
+      <Unknown index="38" dependencies="25 28"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -923,12 +923,14 @@ fn instantiate_refuses_bad_arguments() {
         let name = CString::new(format!("{}-inst", fmu.model)).unwrap();
         let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
         let other = if fmu.is_plant() { &controller().guid_c } else { &plant().guid_c };
+        // The plant also is a Model Exchange FMU (tests/abi_me.rs); the controller is not.
+        let me_type = if fmu.is_plant() { 7 } else { MODEL_EXCHANGE };
         let cases: [(&str, Option<&std::ffi::CStr>, c_int, Option<&std::ffi::CStr>); 8] = [
             ("wrong GUID", Some(&name), CO_SIMULATION, Some(&wrong)),
             ("other FMU's GUID", Some(&name), CO_SIMULATION, Some(other)),
             ("empty GUID", Some(&name), CO_SIMULATION, Some(c"")),
             ("NULL GUID", Some(&name), CO_SIMULATION, None),
-            ("ModelExchange", Some(&name), MODEL_EXCHANGE, Some(&fmu.guid_c)),
+            ("ModelExchange (controller) / fmuType 7 (plant)", Some(&name), me_type, Some(&fmu.guid_c)),
             ("fmuType 7", Some(&name), 7, Some(&fmu.guid_c)),
             ("NULL name", None, CO_SIMULATION, Some(&fmu.guid_c)),
             ("empty name", Some(c""), CO_SIMULATION, Some(&fmu.guid_c)),

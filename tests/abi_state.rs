@@ -306,7 +306,7 @@ fn serialized_format_matches_docs() {
         let i = fmu.instance(&format!("{}-format", fmu.model));
         let b = serialized(&i);
         assert_eq!(&b[..8], b"SHSMCFMU");
-        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 5);
+        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 6);
         let n = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
         assert_eq!(b.len(), 16 + n + 4);
         assert_eq!(u32::from_le_bytes(b[16 + n..].try_into().unwrap()), crc32(&b[..16 + n]));
@@ -314,6 +314,8 @@ fn serialized_format_matches_docs() {
         let g = fmu.guid.as_bytes();
         assert_eq!(b[16] as usize, g.len());
         assert_eq!(&b[17..17 + g.len()], g);
+        // Then the snapshot, whose first field is the interface (variant 0: Co-Simulation).
+        assert_eq!(b[17 + g.len()], 0);
         // A buffer too small for the state is refused, with the needed size logged.
         let mut s = i.new_state();
         let mut small = vec![0u8; b.len() - 1];

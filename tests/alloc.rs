@@ -82,7 +82,7 @@ fn instantiate<M: Model>(name: &str, cb: &fmi2CallbackFunctions) -> fmi2Componen
     let name = CString::new(name).unwrap();
     let guid = CString::new(M::DESCRIPTION.guid).unwrap();
     // SAFETY: valid, NUL-terminated strings and callbacks that outlive the instance.
-    let c = unsafe { abi::instantiate::<M>(name.as_ptr(), 1, guid.as_ptr(), c"".as_ptr(), cb, 0, 0) };
+    let c = unsafe { abi::instantiate::<M>(name.as_ptr(), 1, guid.as_ptr(), c"".as_ptr(), cb, 0, 0, None) };
     assert!(!c.is_null());
     unsafe {
         assert_eq!(abi::setup_experiment::<M>(c, 0, 0.0, 0.0, 0, 0.0), fmi2Status::fmi2OK);

@@ -10,5 +10,5 @@ pub mod fmi2;
 
 pub use self::core::description::{BooleanVr, IntegerVr, ModelDescription, RealVr, Values};
 pub use self::core::logger::Logger;
-pub use self::core::model::{CoSimulation, Failure, Model, ModelResult, Phase};
+pub use self::core::model::{CoSimulation, EventUpdate, Failure, Model, ModelExchange, ModelResult, Phase};
 pub use self::core::state::Status;

@@ -262,7 +262,7 @@ mod tests {
     /// same state with a window it could hold is read.
     #[test]
     fn a_state_with_an_overlong_identifier_window_is_refused() {
-        use crate::fmi::core::snapshot::{Fsm, Snapshot};
+        use crate::fmi::core::snapshot::{Fsm, Interface, Snapshot};
         let values = Values::from_start(&md::DESCRIPTION);
         let m = Measurement { phi: 0.1, theta: 0.2, psi: 0.0, p: 0.0, q: 0.01, r: 0.0, alpha: 0.0 };
         let fill = |cfg: &identifier::Config, steps: usize| {
@@ -275,7 +275,7 @@ mod tests {
         let snapshot = |id: Identifier| {
             let mut model = HsmcController::new();
             model.identifier = Some(id);
-            Snapshot { fsm: Fsm::StepComplete, time: 1.0, dirty: false, values: values.clone(), model }.encode().unwrap()
+            Snapshot { interface: Interface::CoSimulation, fsm: Fsm::StepComplete, time: 1.0, dirty: false, values: values.clone(), model }.encode().unwrap()
         };
         let cfg = identifier::Config::default();
         assert!(Snapshot::<HsmcController>::decode(&snapshot(fill(&cfg, 6000))).is_ok());

@@ -1,7 +1,13 @@
 //! SphericalRobot: the plant of eq. (28) behind the FMI layer. Variables: modelDescription/SphericalRobot.xml.
+//!
+//! Co-Simulation integrates eq. (28) with the attitude as a quaternion (src/plant.rs, no
+//! singularity); Model Exchange hands the master eq. (28) itself, in the paper's state z1..z8
+//! (Euler angles), so a Modelica or Simulink user integrates and sees the paper's variables. The
+//! Euler form is singular at theta = +-pi/2: an event indicator stops an ME simulation 1 mrad
+//! before, and the derivatives are refused (fmi2Discard, never NaN) at the singularity itself.
 
-use crate::fmi::{CoSimulation, Failure, Logger, Model, ModelDescription, ModelResult, Phase, Values};
-use crate::plant::{euler_rates_sc, Gains, Inputs, SleeveModel, State, MAX_SUBSTEPS};
+use crate::fmi::{CoSimulation, EventUpdate, Failure, Logger, Model, ModelDescription, ModelExchange, ModelResult, Phase, Values};
+use crate::plant::{eq28, euler_rates_sc, Gains, Inputs, SleeveModel, State, MAX_SUBSTEPS};
 use serde::{Deserialize, Serialize};
 
 /// Generated from modelDescription/SphericalRobot.xml.
@@ -13,6 +19,10 @@ use md::vr;
 
 /// Below this |cos(theta)| the Euler angles phi, psi and their rates are undefined.
 const GIMBAL_LOCK: f64 = 1e-10;
+/// Model Exchange's event indicator cos(theta)^2 - EULER_LIMIT^2 crosses zero where |cos(theta)|
+/// = 1e-3, i.e. |theta| = pi/2 - 1 mrad (a choice, not from the paper): tan(theta) is 1e3 there,
+/// still a well-conditioned right-hand side for a solver.
+pub const EULER_LIMIT: f64 = 1e-3;
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SphericalRobot {
@@ -58,6 +68,25 @@ impl SphericalRobot {
         v[vr::k2] = self.gains.k2;
         v[vr::k4] = self.gains.k4;
     }
+
+    /// The state z1..z8 of eq. (28) as the variables hold it.
+    fn z(v: &Values) -> [f64; 8] {
+        [v[vr::phi], v[vr::theta], v[vr::psi], v[vr::p], v[vr::q], v[vr::r], v[vr::omega_sleeve], v[vr::alpha]]
+    }
+
+    /// Writes z' = eq. (28) at the state and inputs the variables hold: phi_dot, theta_dot, psi_dot
+    /// (z1'..z3', also eq. 5) and der_p .. der_alpha (z4'..z8').
+    fn write_derivatives(&self, v: &mut Values) {
+        let dz = eq28(&Self::z(v), &Self::inputs(v), &self.gains);
+        v[vr::phi_dot] = dz[0];
+        v[vr::theta_dot] = dz[1];
+        v[vr::psi_dot] = dz[2];
+        v[vr::der_p] = dz[3];
+        v[vr::der_q] = dz[4];
+        v[vr::der_r] = dz[5];
+        v[vr::der_omega_sleeve] = dz[6];
+        v[vr::der_alpha] = dz[7];
+    }
 }
 
 impl Model for SphericalRobot {
@@ -89,7 +118,11 @@ impl Model for SphericalRobot {
             self.write_outputs(v, self.state.euler[1].sin_cos());
         }
         // After initialization the outputs are functions of the state alone (no direct
-        // feedthrough from tau or d), and every change of the state writes them.
+        // feedthrough from tau or d), and every change of the state writes them; the derivative
+        // variables also depend on the inputs. (Model Exchange: see `derivatives`.)
+        if v[vr::theta].cos().abs() >= GIMBAL_LOCK {
+            self.write_derivatives(v);
+        }
         Ok(())
     }
 
@@ -131,5 +164,36 @@ impl CoSimulation for SphericalRobot {
         self.last_substeps = n;
         self.write_outputs(v, sc_theta);
         Ok(())
+    }
+}
+
+impl ModelExchange for SphericalRobot {
+    fn derivatives(&mut self, v: &mut Values, _log: &Logger) -> ModelResult {
+        let theta = v[vr::theta];
+        if !(theta.cos().abs() >= GIMBAL_LOCK) {
+            return Err(Failure::Discard(format!(
+                "theta = {theta} is at the Euler singularity theta = +-pi/2: eq. (28) in Euler angles is undefined there \
+                 (the event indicator ends a simulation at |cos(theta)| = {EULER_LIMIT}; Co-Simulation integrates a quaternion and goes on)"
+            )));
+        }
+        self.write_derivatives(v);
+        Ok(())
+    }
+
+    fn event_indicators(&self, v: &Values, out: &mut [f64]) {
+        let c = v[vr::theta].cos();
+        out[0] = c * c - EULER_LIMIT * EULER_LIMIT;
+    }
+
+    fn event_update(&mut self, v: &mut Values, log: &Logger) -> Result<EventUpdate, Failure> {
+        let theta = v[vr::theta];
+        if theta.cos().abs() > EULER_LIMIT {
+            return Ok(EventUpdate::default());
+        }
+        log.warning(format_args!(
+            "theta = {theta} is within 1 mrad of +-pi/2, where eq. (28) in Euler angles (the Model Exchange states) is singular: \
+             the simulation ends here; the Co-Simulation interface integrates the attitude as a quaternion and passes through"
+        ));
+        Ok(EventUpdate { terminate: true })
     }
 }

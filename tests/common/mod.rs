@@ -116,6 +116,33 @@ pub struct Api {
     pub get_string_status: unsafe extern "C" fn(Component, c_int, *mut *const c_char) -> Status,
 }
 
+/// fmi2EventInfo.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_of_continuous_states_changed: c_int,
+    pub values_of_continuous_states_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
+}
+
+/// The 10 functions Model Exchange adds, typed as in fmi2FunctionTypes.h (an FMU whose XML
+/// declares `<ModelExchange>` must export them).
+pub struct MeApi {
+    pub enter_event_mode: unsafe extern "C" fn(Component) -> Status,
+    pub new_discrete_states: unsafe extern "C" fn(Component, *mut EventInfo) -> Status,
+    pub enter_continuous_time_mode: unsafe extern "C" fn(Component) -> Status,
+    pub completed_integrator_step: unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> Status,
+    pub set_time: unsafe extern "C" fn(Component, f64) -> Status,
+    pub set_continuous_states: unsafe extern "C" fn(Component, *const f64, usize) -> Status,
+    pub get_derivatives: unsafe extern "C" fn(Component, *mut f64, usize) -> Status,
+    pub get_event_indicators: unsafe extern "C" fn(Component, *mut f64, usize) -> Status,
+    pub get_continuous_states: unsafe extern "C" fn(Component, *mut f64, usize) -> Status,
+    pub get_nominals_of_continuous_states: unsafe extern "C" fn(Component, *mut f64, usize) -> Status,
+}
+
 // ---- the model description ------------------------------------------------------------------
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -158,6 +185,13 @@ pub struct Fmu {
     pub vars: Vec<Var>,
     pub categories: Vec<String>,
     pub api: Api,
+    /// The Model Exchange functions, if the XML declares `<ModelExchange>`.
+    pub me: Option<MeApi>,
+    /// Value references of the continuous states and of their derivatives, in the order of
+    /// ModelStructure/Derivatives (the x[] of Model Exchange), and numberOfEventIndicators.
+    pub states: Vec<u32>,
+    pub derivatives: Vec<u32>,
+    pub n_event_indicators: usize,
     _lib: Library,
 }
 
@@ -190,6 +224,19 @@ fn load(model: &'static str) -> Fmu {
     std::fs::write(&so_path, &so).expect("write .so");
 
     let (guid, vars, categories) = parse_description(&xml);
+    let doc = roxmltree::Document::parse(&xml).unwrap();
+    let root = doc.root_element();
+    let svs: Vec<_> = root.descendants().filter(|n| n.has_tag_name("ScalarVariable")).collect();
+    let vr_of = |n: roxmltree::Node| -> u32 { n.attribute("valueReference").unwrap().parse().unwrap() };
+    let (mut states, mut derivatives) = (Vec::new(), Vec::new());
+    for u in root.descendants().filter(|n| n.has_tag_name("Derivatives")).flat_map(|d| d.children().filter(|c| c.has_tag_name("Unknown"))) {
+        let d = svs[u.attribute("index").unwrap().parse::<usize>().unwrap() - 1];
+        let of: usize = d.children().find(|c| c.is_element()).unwrap().attribute("derivative").unwrap().parse().unwrap();
+        derivatives.push(vr_of(d));
+        states.push(vr_of(svs[of - 1]));
+    }
+    let n_event_indicators = root.attribute("numberOfEventIndicators").map_or(0, |s| s.parse().unwrap());
+    let has_me = root.children().any(|n| n.has_tag_name("ModelExchange"));
     // SAFETY: loading the FMU's library runs no initializers beyond Rust's own.
     let lib = unsafe { Library::new(&so_path) }.unwrap_or_else(|e| panic!("dlopen {}: {e}", so_path.display()));
     // The mapping outlives the file: remove the copy now (the Fmu lives in a static that is
@@ -237,6 +284,18 @@ fn load(model: &'static str) -> Fmu {
         get_boolean_status: sym!("fmi2GetBooleanStatus"),
         get_string_status: sym!("fmi2GetStringStatus"),
     };
+    let me = has_me.then(|| MeApi {
+        enter_event_mode: sym!("fmi2EnterEventMode"),
+        new_discrete_states: sym!("fmi2NewDiscreteStates"),
+        enter_continuous_time_mode: sym!("fmi2EnterContinuousTimeMode"),
+        completed_integrator_step: sym!("fmi2CompletedIntegratorStep"),
+        set_time: sym!("fmi2SetTime"),
+        set_continuous_states: sym!("fmi2SetContinuousStates"),
+        get_derivatives: sym!("fmi2GetDerivatives"),
+        get_event_indicators: sym!("fmi2GetEventIndicators"),
+        get_continuous_states: sym!("fmi2GetContinuousStates"),
+        get_nominals_of_continuous_states: sym!("fmi2GetNominalsOfContinuousStates"),
+    });
     Fmu {
         model,
         guid_c: CString::new(guid.clone()).unwrap(),
@@ -244,6 +303,10 @@ fn load(model: &'static str) -> Fmu {
         vars,
         categories,
         api,
+        me,
+        states,
+        derivatives,
+        n_event_indicators,
         _lib: lib,
     }
 }
@@ -337,6 +400,15 @@ impl Fmu {
 
     pub fn instance(&'static self, name: &str) -> Instance {
         Instance::new(self, name, true)
+    }
+
+    /// A Model Exchange instance (the FMU must declare `<ModelExchange>`).
+    pub fn me_instance(&'static self, name: &str) -> Instance {
+        let cname = CString::new(name).unwrap();
+        match self.instantiate_raw(Some(&cname), MODEL_EXCHANGE, Some(&self.guid_c), true, true, true) {
+            Ok(i) => i,
+            Err(sink) => panic!("{}: fmi2Instantiate({name}, ModelExchange) returned NULL: {:?}", self.model, sink.all()),
+        }
     }
 
     /// fmi2Instantiate with the given arguments: the instance, or (NULL returned) the log of the
@@ -685,6 +757,59 @@ impl Instance {
     }
     pub fn cancel_step(&self) -> Status {
         unsafe { (self.api().cancel_step)(self.c) }
+    }
+
+    // ---- Model Exchange ---------------------------------------------------------------------
+
+    pub fn me_api(&self) -> &MeApi {
+        self.fmu.me.as_ref().expect("an FMU with Model Exchange")
+    }
+    pub fn enter_event_mode(&self) -> Status {
+        unsafe { (self.me_api().enter_event_mode)(self.c) }
+    }
+    pub fn new_discrete_states(&self) -> (Status, EventInfo) {
+        let mut info = EventInfo { terminate_simulation: 7, ..Default::default() };
+        let s = unsafe { (self.me_api().new_discrete_states)(self.c, &mut info) };
+        (s, info)
+    }
+    pub fn enter_continuous_time_mode(&self) -> Status {
+        unsafe { (self.me_api().enter_continuous_time_mode)(self.c) }
+    }
+    pub fn completed_integrator_step(&self) -> (Status, c_int, c_int) {
+        let (mut e, mut t) = (7, 7);
+        let s = unsafe { (self.me_api().completed_integrator_step)(self.c, 1, &mut e, &mut t) };
+        (s, e, t)
+    }
+    pub fn set_time(&self, t: f64) -> Status {
+        unsafe { (self.me_api().set_time)(self.c, t) }
+    }
+    pub fn set_states(&self, x: &[f64]) -> Status {
+        unsafe { (self.me_api().set_continuous_states)(self.c, x.as_ptr(), x.len()) }
+    }
+    fn me_get(&self, f: unsafe extern "C" fn(Component, *mut f64, usize) -> Status, n: usize) -> (Status, Vec<f64>) {
+        let mut out = vec![f64::NAN; n];
+        let s = unsafe { f(self.c, out.as_mut_ptr(), n) };
+        (s, out)
+    }
+    pub fn get_derivatives(&self) -> (Status, Vec<f64>) {
+        self.me_get(self.me_api().get_derivatives, self.fmu.states.len())
+    }
+    pub fn get_event_indicators(&self) -> (Status, Vec<f64>) {
+        self.me_get(self.me_api().get_event_indicators, self.fmu.n_event_indicators)
+    }
+    pub fn get_states(&self) -> (Status, Vec<f64>) {
+        self.me_get(self.me_api().get_continuous_states, self.fmu.states.len())
+    }
+    pub fn get_nominals(&self) -> (Status, Vec<f64>) {
+        self.me_get(self.me_api().get_nominals_of_continuous_states, self.fmu.states.len())
+    }
+    /// Model Exchange: setup(0), enter, exit (now in event mode), fmi2NewDiscreteStates, enter
+    /// continuous-time mode; all must be fmi2OK.
+    pub fn me_init(&self) {
+        self.init();
+        let (s, info) = self.new_discrete_states();
+        assert_eq!((s, info.terminate_simulation), (OK, 0), "{}: {:?}", self.fmu.model, self.logs());
+        assert_eq!(self.enter_continuous_time_mode(), OK, "{}: {:?}", self.fmu.model, self.logs());
     }
 }
 

@@ -35,14 +35,18 @@ def test_validates(any_fmu):
     assert validate_fmu(path) == []
 
 
-def test_exports_the_cs_function_set_and_no_me_function(any_fmu):
+def test_exports_the_cs_function_set_and_the_me_one_where_declared(any_fmu):
+    """Both export the 34 CS functions; the plant, whose XML declares <ModelExchange>, the 10 ME
+    functions too; the controller, CS only, none of them."""
     name, path = any_fmu
     d = extract(path)
     lib = ctypes.CDLL(f"{d}/binaries/linux64/{name}.so")
     missing = [f for f in CS_FUNCTIONS if not hasattr(lib, f)]
     assert missing == []
-    assert [f for f in ME_ONLY if hasattr(lib, f)] == []
-    assert len(CS_FUNCTIONS) == 34
+    assert len(CS_FUNCTIONS) == 34 and len(ME_ONLY) == 10
+    me = read_model_description(path).modelExchange is not None
+    assert me == (name == "SphericalRobot")
+    assert [f for f in ME_ONLY if hasattr(lib, f)] == (ME_ONLY if me else [])
 
 
 def test_archive_layout(any_fmu):
@@ -161,16 +165,17 @@ def test_the_plant_at_rest_stays_exactly_at_rest(plant_fmu):
 
 
 def _initial_unknowns(path):
-    """(unknown name, declared dependency names or None) of ModelStructure/InitialUnknowns, and the
-    knowns of initialization mode (inputs, exact/approx parameters) by name."""
+    """(unknown name, causality, declared dependency names or None) of
+    ModelStructure/InitialUnknowns, and the knowns of initialization mode (inputs, exact/approx
+    parameters) as (name, type)."""
     from lxml import etree
     root = etree.fromstring(zipfile.ZipFile(path).read("modelDescription.xml"))
     svs = root.findall("ModelVariables/ScalarVariable")
     out = []
     for u in root.findall("ModelStructure/InitialUnknowns/Unknown"):
         deps = u.get("dependencies")
-        name = svs[int(u.get("index")) - 1].get("name")
-        out.append((name, None if deps is None else [svs[int(i) - 1].get("name") for i in deps.split()]))
+        sv = svs[int(u.get("index")) - 1]
+        out.append((sv.get("name"), sv.get("causality"), None if deps is None else [svs[int(i) - 1].get("name") for i in deps.split()]))
     knowns = [(sv.get("name"), sv[0].tag) for sv in svs
               if sv.get("causality") == "input"
               or (sv.get("causality") == "parameter" and sv.get("initial") in ("exact", "approx"))]
@@ -178,19 +183,23 @@ def _initial_unknowns(path):
 
 
 def test_initial_unknowns_depend_on_exactly_the_declared_knowns(any_fmu):
-    """In initialization mode, each InitialUnknown with declared dependencies moves when one of
-    them is perturbed and stays bit-identical when any other known (the torques included) is: the
-    declaration is what the FMU computes (OMSimulator builds its initialization graph from it)."""
+    """In initialization mode, each InitialUnknown with declared dependencies stays bit-identical
+    when any known it does not declare (the torques included, for the outputs) is perturbed, and
+    moves with each one it declares at one of two base points (every Integer known at its start,
+    then at its max: sleeve_model = 1 makes der_omega_sleeve depend on I1x): the declaration is
+    what the FMU computes (OMSimulator builds its initialization graph from it)."""
     name, path = any_fmu
     unknowns, knowns = _initial_unknowns(path)
-    declared = [(u, d) for u, d in unknowns if d is not None]
+    declared = [(u, d) for u, _, d in unknowns if d is not None]
     if name == "SphericalRobot":
-        assert len(declared) == len(unknowns) == 14  # every one declared
-        assert not any(k in d for _, d in declared for k in ("tau1", "tau2", "d1", "d2", "d3"))
+        assert len(declared) == len(unknowns) == 19  # every one declared
+        outputs = [d for _, c, d in unknowns if c == "output"]
+        assert len(outputs) == 11
+        assert not any(k in d for d in outputs for k in ("tau1", "tau2", "d1", "d2", "d3"))
     if not declared:
         pytest.skip(f"{name} declares no InitialUnknowns dependencies (all knowns, as its outputs are)")
 
-    def initial_values(perturb=None):
+    def initial_values(integers_at_max, perturb=None):
         """Every Real known a little off its start (so no rate or sine is zero by accident), the
         one to perturb a little further; an Integer known to perturb changes by one."""
         unit = cosim.Unit(path, "deps")
@@ -200,11 +209,12 @@ def test_initial_unknowns_depend_on_exactly_the_declared_knowns(any_fmu):
             for k, ty in knowns:
                 v = unit.vars[k]
                 if ty == "Integer":
-                    if perturb and perturb[0] == k:
-                        start, hi = int(v.start), int(v.max)
-                        unit.fmu.setInteger([v.valueReference], [start + 1 if start < hi else start - 1])
+                    x = int(v.max) if integers_at_max else int(v.start)
+                    if perturb == k:
+                        x = x - 1 if x == int(v.max) else x + 1
+                    unit.fmu.setInteger([v.valueReference], [x])
                     continue
-                x = float(v.start) + (0.15 if perturb and perturb[0] == k else 0.05)
+                x = float(v.start) + (0.15 if perturb == k else 0.05)
                 if v.max is not None and x > float(v.max):
                     x -= 0.3
                 unit.fmu.setReal([v.valueReference], [x])
@@ -213,11 +223,14 @@ def test_initial_unknowns_depend_on_exactly_the_declared_knowns(any_fmu):
             unit.fmu.terminate = lambda: None  # still in initialization mode: free only
             unit.close()
 
-    base = initial_values()
-    for k in knowns:
-        moved = initial_values(k)
-        for u, deps in declared:
-            if k[0] in deps:
-                assert moved[u] != base[u], f"{u} is declared to depend on {k[0]} but does not move"
-            else:
-                assert moved[u] == base[u], f"{u} moves with {k[0]}, which it does not declare"
+    moves = {(u, k): False for u, deps in declared for k in deps}
+    for at_max in (False, True):
+        base = initial_values(at_max)
+        for k, _ in knowns:
+            moved = initial_values(at_max, k)
+            for u, deps in declared:
+                if k in deps:
+                    moves[(u, k)] |= moved[u] != base[u]
+                else:
+                    assert moved[u] == base[u], f"{u} moves with {k}, which it does not declare"
+    assert [uk for uk, m in moves.items() if not m] == [], "declared dependencies that never move the unknown"

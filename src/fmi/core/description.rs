@@ -72,6 +72,19 @@ pub struct ModelDescription {
     /// Indexed by value reference: build.rs checks that value references are 0..N-1.
     pub variables: &'static [Variable],
     pub log_categories: &'static [&'static str],
+    /// The XML declares `<ModelExchange>` (besides `<CoSimulation>`).
+    pub model_exchange: bool,
+    /// The continuous states in the order of ModelStructure/Derivatives (the master's x[]).
+    pub states: &'static [ContinuousState],
+    /// numberOfEventIndicators.
+    pub event_indicators: usize,
+}
+
+/// A continuous state and its derivative, by value reference (from `derivative=` in the XML).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ContinuousState {
+    pub state: u32,
+    pub derivative: u32,
 }
 
 impl ModelDescription {

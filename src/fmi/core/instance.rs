@@ -7,9 +7,10 @@
 
 use super::description::*;
 use super::logger::Logger;
+use super::me::MeHooks;
 use super::model::{CoSimulation, Failure, Model, Phase};
 use super::snapshot::Snapshot;
-use super::state::{allowed, settable_in, Fsm, Mask, Status, Version};
+use super::state::{allowed, settable_in, Fsm, Interface, Mask, Status, Version};
 
 /// FNV-1a of the GUID and the FMI version: tags an instance so a pointer of another model, or of
 /// the other version's functions of the same library, is refused.
@@ -39,15 +40,18 @@ pub struct Instance<M: Model> {
     /// First field, so a component pointer can be checked before anything else is read.
     magic: u64,
     pub log: Logger,
-    fsm: Fsm,
-    time: f64,
-    values: Values,
-    /// Inputs or parameters changed since outputs were last calculated.
-    dirty: bool,
+    pub(super) interface: Interface,
+    /// The Model Exchange functions of the model (None: Co-Simulation only).
+    pub(super) me: Option<MeHooks<M>>,
+    pub(super) fsm: Fsm,
+    pub(super) time: f64,
+    pub(super) values: Values,
+    /// Inputs, states or parameters changed since outputs were last calculated.
+    pub(super) dirty: bool,
     /// Parameters may have changed since the model last derived from them
     /// ([`Model::parameters_changed`]). Not part of an FMU state: set again on restoring one.
     params_dirty: bool,
-    model: M,
+    pub(super) model: M,
     /// FMU states handed out by this instance and not yet freed: a pointer not in this list is
     /// refused rather than dereferenced, and the rest are freed with the instance.
     states: Vec<*mut Snapshot<M>>,
@@ -58,10 +62,15 @@ impl<M: Model> Instance<M> {
         tag(M::DESCRIPTION.guid, version)
     }
 
-    pub fn new(log: Logger, version: Version) -> Self {
+    /// A new instance for `interface`; `me` carries the model's Model Exchange functions (required
+    /// for, and only used by, a Model Exchange instance).
+    pub fn new(log: Logger, version: Version, interface: Interface, me: Option<MeHooks<M>>) -> Self {
+        debug_assert!(interface == Interface::CoSimulation || me.is_some());
         Instance {
             magic: Self::magic(version),
             log,
+            interface,
+            me,
             fsm: Fsm::Instantiated,
             time: 0.0,
             values: Values::from_start(M::DESCRIPTION),
@@ -91,6 +100,20 @@ impl<M: Model> Instance<M> {
         Status::Error
     }
 
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
+    /// Is `func`, a function of `interface` only, allowed now? If not: log, error state, false.
+    pub fn check_for(&mut self, func: &str, interface: Interface, mask: Mask) -> bool {
+        if self.interface != interface {
+            let mine = self.interface;
+            self.fail(format_args!("{func}: Illegal call: a {interface:?} function, and this is a {mine:?} instance"));
+            return false;
+        }
+        self.check(func, mask)
+    }
+
     /// Is `func` allowed in the current state? If not: log, error state, false.
     pub fn check(&mut self, func: &str, mask: Mask) -> bool {
         if self.fsm.bit() & mask != 0 {
@@ -101,7 +124,7 @@ impl<M: Model> Instance<M> {
         false
     }
 
-    fn apply_failure(&mut self, func: &str, f: Failure) -> Status {
+    pub(super) fn apply_failure(&mut self, func: &str, f: Failure) -> Status {
         match f {
             Failure::Discard(msg) => {
                 self.log.discard(format_args!("{func}: {msg}"));
@@ -118,14 +141,20 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    fn refresh(&mut self, func: &str) -> Status {
+    /// Brings calculated variables up to date: the model's `calculate`, and in a Model Exchange
+    /// instance its derivatives from the states (which the outputs may need).
+    pub(super) fn refresh(&mut self, func: &str) -> Status {
         if self.dirty {
             if self.params_dirty {
                 self.model.parameters_changed(&self.values);
                 self.params_dirty = false;
             }
             let phase = self.phase();
-            if let Err(f) = self.model.calculate(&mut self.values, phase, &self.log) {
+            let mut result = self.model.calculate(&mut self.values, phase, &self.log);
+            if let (Ok(()), Some(me), Interface::ModelExchange) = (&result, self.me, self.interface) {
+                result = (me.derivatives)(&mut self.model, &mut self.values, &self.log);
+            }
+            if let Err(f) = result {
                 return self.apply_failure(func, f);
             }
             self.dirty = false;
@@ -358,7 +387,12 @@ impl<M: Model> Instance<M> {
             };
             return self.apply_failure(F, f);
         }
-        self.fsm = Fsm::StepComplete;
+        // FMI 2.0: Co-Simulation is then at its first communication point, Model Exchange in
+        // event mode.
+        self.fsm = match self.interface {
+            Interface::CoSimulation => Fsm::StepComplete,
+            Interface::ModelExchange => Fsm::EventMode,
+        };
         self.dirty = true;
         self.refresh(F)
     }
@@ -389,7 +423,14 @@ impl<M: Model> Instance<M> {
     // ---- FMU states -------------------------------------------------------------------------
 
     fn snapshot(&self) -> Snapshot<M> {
-        Snapshot { fsm: self.fsm, time: self.time, dirty: self.dirty, values: self.values.clone(), model: self.model.clone() }
+        Snapshot {
+            interface: self.interface,
+            fsm: self.fsm,
+            time: self.time,
+            dirty: self.dirty,
+            values: self.values.clone(),
+            model: self.model.clone(),
+        }
     }
 
     fn owns(&self, p: *mut Snapshot<M>) -> bool {
@@ -428,6 +469,10 @@ impl<M: Model> Instance<M> {
         }
         // SAFETY: owned, live.
         let snap = unsafe { &*p };
+        if snap.interface != self.interface {
+            let (theirs, mine) = (snap.interface, self.interface);
+            return self.fail(format_args!("{F}: a state of a {theirs:?} instance cannot be set into a {mine:?} instance"));
+        }
         self.fsm = snap.fsm;
         self.time = snap.time;
         self.dirty = snap.dirty;
@@ -504,6 +549,10 @@ impl<M: Model> Instance<M> {
             Ok(s) => s,
             Err(e) => return self.fail(format_args!("{F}: {e}")),
         };
+        if snap.interface != self.interface {
+            let (theirs, mine) = (snap.interface, self.interface);
+            return self.fail(format_args!("{F}: the buffer holds a state of a {theirs:?} instance, this is a {mine:?} instance"));
+        }
         if slot.is_null() {
             let p = Box::into_raw(Box::new(snap));
             self.states.push(p);
@@ -518,14 +567,14 @@ impl<M: Model> Instance<M> {
     // ---- status -----------------------------------------------------------------------------
 
     pub fn check_status(&mut self, func: &str) -> bool {
-        self.check(func, allowed::STATUS)
+        self.check_for(func, Interface::CoSimulation, allowed::STATUS)
     }
 }
 
 impl<M: CoSimulation> Instance<M> {
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
         const F: &str = "fmi2DoStep";
-        if !self.check(F, allowed::STEP_COMPLETE) {
+        if !self.check_for(F, Interface::CoSimulation, allowed::STEP_COMPLETE) {
             return Status::Error;
         }
         if !(h.is_finite() && h > 0.0) {

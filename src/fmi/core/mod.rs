@@ -6,6 +6,7 @@ pub mod description;
 pub mod ffi;
 pub mod instance;
 pub mod logger;
+pub mod me;
 pub mod model;
 pub mod snapshot;
 pub mod state;

@@ -71,3 +71,28 @@ pub trait CoSimulation: Model {
     /// stays at the last successful communication point.
     fn do_step(&mut self, values: &mut Values, time: f64, h: f64, log: &Logger) -> ModelResult;
 }
+
+/// What an event update found (fmi2NewDiscreteStates / fmi3UpdateDiscreteStates).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EventUpdate {
+    /// The simulation cannot go on (the model has logged why).
+    pub terminate: bool,
+}
+
+/// A model exported for Model Exchange: the master integrates its continuous states (declared in
+/// the XML by `derivative=`; the layer copies the master's x[] into their variables and reads the
+/// derivative variables back) and handles its events.
+pub trait ModelExchange: Model {
+    /// Computes the derivative variables (and the outputs) from the state and input variables in
+    /// `values`. `Err(Discard)` where they are undefined: the layer never hands out a NaN.
+    fn derivatives(&mut self, values: &mut Values, log: &Logger) -> ModelResult;
+
+    /// The event indicators (as many as numberOfEventIndicators) at the current values; an event
+    /// is where one changes sign.
+    fn event_indicators(&self, _values: &Values, _out: &mut [f64]) {}
+
+    /// At an event (in event mode): update discrete states, or say the simulation must end.
+    fn event_update(&mut self, _values: &mut Values, _log: &Logger) -> Result<EventUpdate, Failure> {
+        Ok(EventUpdate::default())
+    }
+}

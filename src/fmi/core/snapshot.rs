@@ -16,7 +16,7 @@
 
 use super::description::Values;
 use super::model::Model;
-pub use super::state::Fsm;
+pub use super::state::{Fsm, Interface};
 use serde::{Deserialize, Serialize};
 
 pub const MAGIC: &[u8; 8] = b"SHSMCFMU";
@@ -25,7 +25,9 @@ pub const MAGIC: &[u8; 8] = b"SHSMCFMU";
 /// by builds with another payload, are refused instead of being misread.
 /// 5: law 2's disturbance identifier (its sample window, a variable-length vector) and the clock
 /// in HsmcController's state, and a 46th variable (law2_swing_gate).
-pub const FORMAT_VERSION: u32 = 5;
+/// 6: the interface (Co-Simulation or Model Exchange) first in the snapshot, and SphericalRobot's
+/// five derivative variables der_p .. der_alpha (38 variables).
+pub const FORMAT_VERSION: u32 = 6;
 const HEADER: usize = 16;
 const TRAILER: usize = 4;
 
@@ -33,6 +35,8 @@ const TRAILER: usize = 4;
 #[derive(Clone, Serialize, Deserialize)]
 #[serde(bound = "M: Model")]
 pub struct Snapshot<M: Model> {
+    /// A state is restored only into an instance of the same interface.
+    pub interface: Interface,
     pub fsm: Fsm,
     pub time: f64,
     pub dirty: bool,

@@ -6,9 +6,10 @@ use super::types::*;
 use crate::fmi::core::ffi::{self, slice, slice_mut};
 use crate::fmi::core::instance::Instance;
 use crate::fmi::core::logger::{Logger, Sink};
-use crate::fmi::core::model::{CoSimulation, Model};
+use crate::fmi::core::me::MeHooks;
+use crate::fmi::core::model::{CoSimulation, EventUpdate, Model};
 use crate::fmi::core::snapshot::Snapshot;
-use crate::fmi::core::state::{allowed, Mask, Status, Version};
+use crate::fmi::core::state::{allowed, Interface, Mask, Status, Version};
 use std::ffi::CStr;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -21,7 +22,7 @@ pub unsafe fn guarded<M: Model>(c: fmi2Component, func: &'static str, f: impl Fn
 }
 
 fn null_array<M: Model>(inst: &mut Instance<M>, func: &str, n: usize) -> Status {
-    inst.fail(format_args!("{func}: NULL array with nvr = {n}"))
+    inst.fail(format_args!("{func}: NULL array with n = {n}"))
 }
 
 pub fn get_types_platform() -> fmi2String {
@@ -32,8 +33,12 @@ pub fn get_version() -> fmi2String {
     FMI2_VERSION.as_ptr() as fmi2String
 }
 
+/// `me`: the model's Model Exchange functions if this library exports Model Exchange (then
+/// fmuType may be either), None for Co-Simulation only.
+///
 /// # Safety
 /// Pointers as the FMI 2.0 standard defines them (each may be NULL; strings NUL-terminated).
+#[allow(clippy::too_many_arguments)]
 pub unsafe fn instantiate<M: Model>(
     instance_name: fmi2String,
     fmu_type: fmi2Type,
@@ -42,6 +47,7 @@ pub unsafe fn instantiate<M: Model>(
     functions: *const fmi2CallbackFunctions,
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
+    me: Option<MeHooks<M>>,
 ) -> fmi2Component {
     let result = catch_unwind(AssertUnwindSafe(|| {
         let functions = functions.as_ref();
@@ -58,10 +64,18 @@ pub unsafe fn instantiate<M: Model>(
             log.error(format_args!("{F}: instanceName must be a non-empty string"));
             return std::ptr::null_mut();
         }
-        if fmu_type != fmi2CoSimulation {
-            log.error(format_args!("{F}: fmuType {fmu_type}: this FMU supports Co-Simulation (1) only"));
-            return std::ptr::null_mut();
-        }
+        let interface = match (fmu_type, me.is_some()) {
+            (t, _) if t == fmi2CoSimulation => Interface::CoSimulation,
+            (t, true) if t == fmi2ModelExchange => Interface::ModelExchange,
+            (_, true) => {
+                log.error(format_args!("{F}: fmuType {fmu_type}: this FMU supports Model Exchange (0) and Co-Simulation (1)"));
+                return std::ptr::null_mut();
+            }
+            (_, false) => {
+                log.error(format_args!("{F}: fmuType {fmu_type}: this FMU supports Co-Simulation (1) only"));
+                return std::ptr::null_mut();
+            }
+        };
         if guid.is_null() {
             log.error(format_args!("{F}: fmuGUID is NULL"));
             return std::ptr::null_mut();
@@ -75,8 +89,8 @@ pub unsafe fn instantiate<M: Model>(
             ));
             return std::ptr::null_mut();
         }
-        log.trace(format_args!("{F}: {} instantiated", M::DESCRIPTION.model_identifier));
-        Box::into_raw(Box::new(Instance::<M>::new(log, Version::Fmi2))) as fmi2Component
+        log.trace(format_args!("{F}: {} instantiated for {interface:?}", M::DESCRIPTION.model_identifier));
+        Box::into_raw(Box::new(Instance::<M>::new(log, Version::Fmi2, interface, me))) as fmi2Component
     }));
     result.unwrap_or(std::ptr::null_mut())
 }
@@ -320,11 +334,131 @@ status_getter!(get_integer_status, "fmi2GetIntegerStatus", i32, |inst, kind| { l
 status_getter!(get_boolean_status, "fmi2GetBooleanStatus", i32, |inst, kind| (kind == fmi2Terminated).then_some(fmi2False));
 status_getter!(get_string_status, "fmi2GetStringStatus", fmi2String, |inst, kind| { let _ = (&inst, kind); None::<fmi2String> });
 
+// ---- Model Exchange ---------------------------------------------------------------------------
+
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn enter_event_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(c, "fmi2EnterEventMode", |i| i.enter_event_mode())
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn new_discrete_states<M: Model>(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status {
+    guarded::<M>(c, "fmi2NewDiscreteStates", |inst| {
+        let Some(info) = info.as_mut() else {
+            return inst.fail(format_args!("fmi2NewDiscreteStates: fmi2EventInfo is NULL"));
+        };
+        let mut u = EventUpdate::default();
+        let s = inst.new_discrete_states(&mut u);
+        if s == Status::Ok {
+            *info = fmi2EventInfo {
+                newDiscreteStatesNeeded: fmi2False,
+                terminateSimulation: u.terminate as fmi2Boolean,
+                nominalsOfContinuousStatesChanged: fmi2False,
+                valuesOfContinuousStatesChanged: fmi2False,
+                nextEventTimeDefined: fmi2False,
+                nextEventTime: 0.0,
+            };
+        }
+        s
+    })
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn enter_continuous_time_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    guarded::<M>(c, "fmi2EnterContinuousTimeMode", |i| i.enter_continuous_time_mode())
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn completed_integrator_step<M: Model>(
+    c: fmi2Component,
+    _no_prior: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate: *mut fmi2Boolean,
+) -> fmi2Status {
+    guarded::<M>(c, "fmi2CompletedIntegratorStep", |inst| match (enter_event_mode.as_mut(), terminate.as_mut()) {
+        (Some(e), Some(t)) => {
+            let s = inst.completed_integrator_step();
+            if s == Status::Ok {
+                (*e, *t) = (fmi2False, fmi2False);
+            }
+            s
+        }
+        _ => inst.fail(format_args!("fmi2CompletedIntegratorStep: enterEventMode or terminateSimulation is NULL")),
+    })
+}
+/// # Safety
+/// FMI 2.0 pointer rules.
+pub unsafe fn set_time<M: Model>(c: fmi2Component, t: f64) -> fmi2Status {
+    guarded::<M>(c, "fmi2SetTime", |i| i.set_time(t))
+}
+/// # Safety
+/// FMI 2.0 pointer rules: `x` holds `nx` elements.
+pub unsafe fn set_continuous_states<M: Model>(c: fmi2Component, x: *const f64, nx: usize) -> fmi2Status {
+    guarded::<M>(c, "fmi2SetContinuousStates", |inst| match slice(x, nx) {
+        Some(x) => inst.set_continuous_states(x),
+        None => null_array(inst, "fmi2SetContinuousStates", nx),
+    })
+}
+macro_rules! me_getter {
+    ($name:ident, $func:literal, $method:ident) => {
+        /// # Safety
+        /// FMI 2.0 pointer rules: the array holds `n` elements.
+        pub unsafe fn $name<M: Model>(c: fmi2Component, out: *mut f64, n: usize) -> fmi2Status {
+            guarded::<M>(c, $func, |inst| match slice_mut(out, n) {
+                Some(out) => inst.$method(out),
+                None => null_array(inst, $func, n),
+            })
+        }
+    };
+}
+me_getter!(get_derivatives, "fmi2GetDerivatives", get_derivatives);
+me_getter!(get_event_indicators, "fmi2GetEventIndicators", get_event_indicators);
+me_getter!(get_continuous_states, "fmi2GetContinuousStates", get_continuous_states);
+me_getter!(get_nominals_of_continuous_states, "fmi2GetNominalsOfContinuousStates", get_nominals);
+
 /// Exports the whole FMI 2.0 Co-Simulation function set of a [`CoSimulation`](crate::fmi::CoSimulation) model
-/// from a cdylib: `spherical_hsmc::export_fmi2!(MyModel);`
+/// from a cdylib: `spherical_hsmc::export_fmi2!(MyModel);`. With `, me` the model is also a
+/// [`ModelExchange`](crate::fmi::ModelExchange) one and the Model Exchange functions are exported
+/// as well (one library, both interfaces, as the XML's `<ModelExchange>` and `<CoSimulation>`
+/// share the modelIdentifier): `spherical_hsmc::export_fmi2!(MyModel, me);`
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
+        $crate::export_fmi2!(@cs $model, None);
+    };
+    ($model:ty, me) => {
+        $crate::export_fmi2!(@cs $model, Some($crate::fmi::core::me::MeHooks::<$model>::of()));
+        const _: () = {
+            use $crate::fmi::fmi2::abi as a;
+            use $crate::fmi::fmi2::types::*;
+            type M = $model;
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status { a::enter_event_mode::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status { a::new_discrete_states::<M>(c, info) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status { a::enter_continuous_time_mode::<M>(c) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2CompletedIntegratorStep(c: fmi2Component, no_prior: fmi2Boolean, enter: *mut fmi2Boolean,
+                terminate: *mut fmi2Boolean) -> fmi2Status { a::completed_integrator_step::<M>(c, no_prior, enter, terminate) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, t: fmi2Real) -> fmi2Status { a::set_time::<M>(c, t) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status { a::set_continuous_states::<M>(c, x, nx) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, dx: *mut fmi2Real, nx: usize) -> fmi2Status { a::get_derivatives::<M>(c, dx, nx) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, z: *mut fmi2Real, nz: usize) -> fmi2Status { a::get_event_indicators::<M>(c, z, nz) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status { a::get_continuous_states::<M>(c, x, nx) }
+            #[no_mangle]
+            pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+                a::get_nominals_of_continuous_states::<M>(c, x, nx)
+            }
+        };
+    };
+    (@cs $model:ty, $me:expr) => {
         const _: () = {
             use $crate::fmi::fmi2::abi as a;
             use $crate::fmi::core::state::allowed;
@@ -344,7 +478,7 @@ macro_rules! export_fmi2 {
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String, res: fmi2String,
                 f: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging: fmi2Boolean) -> fmi2Component {
-                a::instantiate::<M>(name, ty, guid, res, f, visible, logging)
+                a::instantiate::<M>(name, ty, guid, res, f, visible, logging, $me)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) { a::free_instance::<M>(c) }

@@ -72,5 +72,17 @@ pub struct fmi2CallbackFunctions {
     pub componentEnvironment: fmi2ComponentEnvironment,
 }
 
+/// What fmi2NewDiscreteStates reports.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct fmi2EventInfo {
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    pub terminateSimulation: fmi2Boolean,
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    pub nextEventTimeDefined: fmi2Boolean,
+    pub nextEventTime: fmi2Real,
+}
+
 pub const FMI2_VERSION: &[u8] = b"2.0\0";
 pub const FMI2_TYPES_PLATFORM: &[u8] = b"default\0";
