@@ -1,11 +1,15 @@
 """A two-FMU co-simulation master over fmpy's FMI 2.0 API: SphericalRobot and HsmcController
 wired in Gauss-Seidel order (plant outputs -> controller inputs -> controller outputs -> plant
-inputs -> doStep both), as tests/python and study/ use it."""
+inputs -> doStep both), as tests/python and study/ use it. The plant runs as Co-Simulation (its
+own quaternion RK4) or as Model Exchange (eq. (28) in z1..z8, integrated here by scipy between
+communication points, the torques held)."""
+import ctypes
 import shutil
 
 import numpy as np
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi2 import FMU2Model, FMU2Slave
+from scipy.integrate import solve_ivp
 
 #: plant output -> controller input
 PLANT_TO_CONTROLLER = ["phi", "theta", "psi", "p", "q", "r", "alpha"]
@@ -18,19 +22,82 @@ CONTROLLER_RECORD = ["tau1", "tau2", "s1", "s2", "s3", "S"]
 CONTROLLER_RECORD_INT = ["mode"]
 
 
-class Unit:
-    """One FMU instance with its variables by name."""
+class MeStepper:
+    """A Model Exchange instance behind the calls a Co-Simulation master makes: doStep integrates
+    the FMU's states from t to t + h with scipy's DOP853 (rtol, atol), inputs held, through
+    fmi2SetTime / fmi2SetContinuousStates / fmi2GetDerivatives, and stops with an error where an
+    event indicator changes sign (the plant's only event ends the simulation, 1 mrad before the
+    Euler singularity)."""
 
-    def __init__(self, path, name):
+    def __init__(self, md, unzip_dir, name, rtol=1e-10, atol=1e-12):
+        self.fmu = FMU2Model(guid=md.guid, unzipDirectory=unzip_dir,
+                             modelIdentifier=md.modelExchange.modelIdentifier, instanceName=name)
+        self.nx, self.nz = md.numberOfContinuousStates, md.numberOfEventIndicators
+        self.rtol, self.atol = rtol, atol
+        self._x = np.zeros(self.nx)
+        self._dx = np.zeros(self.nx)
+        self._z = np.zeros(max(self.nz, 1))
+
+    def __getattr__(self, name):  # getReal, setReal, setupExperiment, terminate, ... as they are
+        return getattr(self.fmu, name)
+
+    @staticmethod
+    def _p(a):
+        return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+    def exitInitializationMode(self):
+        self.fmu.exitInitializationMode()
+        if self.fmu.newDiscreteStates()[1]:
+            raise RuntimeError("the FMU asked to terminate at initialization")
+        self.fmu.enterContinuousTimeMode()
+
+    def _set(self, t, x):
+        self.fmu.setTime(t)
+        self._x[:] = x
+        self.fmu.setContinuousStates(self._p(self._x), self.nx)
+
+    def _rhs(self, t, x):
+        self._set(t, x)
+        self.fmu.getDerivatives(self._p(self._dx), self.nx)
+        return self._dx.copy()
+
+    def _indicator(self, t, x):
+        self._set(t, x)
+        self.fmu.getEventIndicators(self._p(self._z), self.nz)
+        return self._z[0]
+
+    _indicator.terminal = True
+
+    def doStep(self, currentCommunicationPoint, communicationStepSize):
+        t0 = currentCommunicationPoint
+        x0 = np.zeros(self.nx)
+        self.fmu.getContinuousStates(self._p(x0), self.nx)
+        events = [self._indicator] if self.nz else None
+        sol = solve_ivp(self._rhs, (t0, t0 + communicationStepSize), x0, method="DOP853",
+                        rtol=self.rtol, atol=self.atol, events=events)
+        if sol.status != 0:
+            raise RuntimeError(f"Model Exchange step from t = {t0}: {sol.message}")
+        self._set(t0 + communicationStepSize, sol.y[:, -1])
+        self.fmu.completedIntegratorStep()
+
+
+class Unit:
+    """One FMU instance with its variables by name; `interface` "ModelExchange" runs an ME FMU
+    behind the Co-Simulation calls (MeStepper)."""
+
+    def __init__(self, path, name, interface="CoSimulation"):
         self.md = read_model_description(path)
         self.dir = extract(path)
         self.vars = {v.name: v for v in self.md.modelVariables}
-        self.fmu = FMU2Slave(
-            guid=self.md.guid,
-            unzipDirectory=self.dir,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=name,
-        )
+        if interface == "ModelExchange":
+            self.fmu = MeStepper(self.md, self.dir, name)
+        else:
+            self.fmu = FMU2Slave(
+                guid=self.md.guid,
+                unzipDirectory=self.dir,
+                modelIdentifier=self.md.coSimulation.modelIdentifier,
+                instanceName=name,
+            )
         self.fmu.instantiate()
 
     def vr(self, names):
@@ -52,10 +119,11 @@ class Unit:
 
 
 def closed_loop(plant_fmu, controller_fmu, stop_time=3.0, step=1e-3, plant_start=None,
-                controller_start=None, disturbance=None, progress=None):
+                controller_start=None, disturbance=None, progress=None, plant_interface="CoSimulation"):
     """Runs the loop from 0 to stop_time. `disturbance(t) -> (d1, d2, d3)` feeds the plant's d
-    inputs. Returns a numpy structured array: time, the plant's and the controller's records."""
-    plant = Unit(plant_fmu, "plant")
+    inputs; `plant_interface` is "CoSimulation" or "ModelExchange". Returns a numpy structured
+    array: time, the plant's and the controller's records."""
+    plant = Unit(plant_fmu, "plant", plant_interface)
     ctrl = Unit(controller_fmu, "controller")
     try:
         for u, start in ((plant, plant_start), (ctrl, controller_start)):

@@ -104,7 +104,7 @@ class Progress:
         sys.stderr.flush()
 
 
-def run(plant, controller, law, disturbed, progress):
+def run(plant, controller, law, disturbed, progress, plant_interface="CoSimulation"):
     """One closed-loop run. If the plant refuses a step (fmi2Discard: singular attitude, more than
     1e6 substeps, non-finite state) the run is repeated up to the last step that was taken, and the
     failure is returned with it."""
@@ -113,6 +113,7 @@ def run(plant, controller, law, disturbed, progress):
         plant_start={"phi0": START[0], "theta0": START[1], "psi0": START[2]},
         controller_start={"law": law, "phi_ref": TARGET[0], "theta_ref": TARGET[1], "psi_ref": TARGET[2]},
         disturbance=disturbance if disturbed else None,
+        plant_interface=plant_interface,
     )
     last = [0]
 
@@ -425,7 +426,9 @@ def report(out, law_list, results, meta):
     w("CSV: comma separated, quoted header, \"time\" first (s), then the plant's outputs, the controller's outputs and the "
       "disturbance inputs d1, d2, d3 actually applied, in SI units (rad, rad/s, N.m, rad/s^2).\n")
     w("## Method\n")
-    w(f"- FMUs: {meta['fmu_dir']}/SphericalRobot.fmu (eq. 28, RK4 with internal substeps) and HsmcController.fmu "
+    plant_how = ("Co-Simulation: RK4 with internal substeps" if meta["plant_interface"] == "CoSimulation"
+                 else "Model Exchange: z1..z8 integrated by scipy's DOP853 between communication points")
+    w(f"- FMUs: {meta['fmu_dir']}/SphericalRobot.fmu (eq. 28, {plant_how}) and HsmcController.fmu "
       "(eqs. 35, 43, 50, 52, 57; `law` selects the variant), run by python/cosim.py: plant outputs -> controller, controller "
       "outputs -> plant, then doStep of both (Gauss-Seidel, torques held over the 1 ms step). If the plant refuses a step "
       "(fmi2Discard), the run is reported up to the last step taken.")
@@ -441,6 +444,9 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu-dir", required=True, type=pathlib.Path)
     ap.add_argument("--out", required=True, type=pathlib.Path)
+    ap.add_argument("--plant-interface", choices=["CoSimulation", "ModelExchange"], default="CoSimulation",
+                    help="run the plant FMU as Co-Simulation (its own quaternion RK4) or as Model Exchange "
+                         "(eq. (28) in z1..z8, integrated by scipy between communication points)")
     args = ap.parse_args(argv)
     t_start = time.time()
     plant = str(args.fmu_dir / "SphericalRobot.fmu")
@@ -457,6 +463,7 @@ def main(argv=None):
     k2_law, big_c = start(cv, "k2"), start(cv, "C")
     meta["tau1_max"], meta["tau2_max"] = start(cv, "tau1_max"), start(cv, "tau2_max")
     meta["fmu_dir"] = str(args.fmu_dir)
+    meta["plant_interface"] = args.plant_interface
 
     results = {}
     total = 2 * len(law_list)
@@ -466,7 +473,7 @@ def main(argv=None):
             i += 1
             label = f"law {law} {'disturbed' if dist else 'nominal'}"
             prog = Progress(label, total, i)
-            res, failure = run(plant, controller, law, dist, prog)
+            res, failure = run(plant, controller, law, dist, prog, args.plant_interface)
             prog.done("" if failure is None else f"(plant refused the step at t = {failure['time']:.3f} s)")
             if res is None:
                 raise SystemExit(f"study: {label} failed at the first step: {failure['error']}")
