@@ -77,6 +77,16 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
         .unwrap_or("0")
         .parse()
         .map_err(|e| format!("numberOfEventIndicators: {e}"))?;
+    // Which variables they are: the vendor annotation (FMI 3.0 names them, FMI 2.0 only counts).
+    let indicator_names: Vec<&str> = root
+        .descendants()
+        .filter(|n| n.has_tag_name("EventIndicators"))
+        .flat_map(|n| n.children().filter(|c| c.has_tag_name("Variable")))
+        .map(|v| attr(v, "name"))
+        .collect::<Result<_, _>>()?;
+    if indicator_names.len() != event_indicators {
+        return Err(format!("numberOfEventIndicators {event_indicators}, but {} named in VendorAnnotations", indicator_names.len()));
+    }
     if me.is_none() && event_indicators != 0 {
         return Err("event indicators without <ModelExchange>".into());
     }
@@ -102,6 +112,8 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
     let mut outputs = BTreeSet::new();
     // (1-based index of the derivative, 1-based index of its state) from `derivative=`
     let mut derivatives = Vec::new();
+    let mut time = "None".to_string();
+    let mut indicators = vec![String::new(); indicator_names.len()];
     for (i, v) in vars.iter().enumerate() {
         let name = attr(*v, "name")?;
         let vr: usize = attr(*v, "valueReference")?.parse().map_err(|e| format!("{name}: {e}"))?;
@@ -121,6 +133,18 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
         let initial = v.attribute("initial");
         if causality == "output" {
             outputs.insert(i + 1);
+        }
+        if causality == "independent" {
+            if time != "None" {
+                return Err("more than one independent variable".into());
+            }
+            time = format!("Some({vr})");
+        }
+        if let Some(k) = indicator_names.iter().position(|n| *n == name) {
+            if causality != "local" {
+                return Err(format!("{name}: an event indicator must be a local variable"));
+            }
+            indicators[k] = vr.to_string();
         }
         let elem = v
             .children()
@@ -239,6 +263,10 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
         }
     }
 
+    if let Some(k) = indicators.iter().position(|s| s.is_empty()) {
+        return Err(format!("event indicator {} is not a variable", indicator_names[k]));
+    }
+    let indicators = indicators.join(", ");
     let has_me = me.is_some();
     let n = vars.len();
     let cats = categories.iter().map(|c| format!("{c:?}")).collect::<Vec<_>>().join(", ");
@@ -252,7 +280,7 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
          pub static DESCRIPTION: ModelDescription = ModelDescription {{\n    \
          model_name: {model_name:?},\n    model_identifier: {identifier:?},\n    guid: {guid:?},\n    \
          variables: &VARIABLES,\n    log_categories: &[{cats}],\n    \
-         model_exchange: {has_me},\n    states: &[{states}],\n    event_indicators: {event_indicators},\n}};\n\n\
+         model_exchange: {has_me},\n    states: &[{states}],\n    event_indicators: &[{indicators}],\n    time: {time},\n}};\n\n\
          /// The model description itself, as shipped in the FMU.\n\
          pub const XML: &str = include_str!(concat!(env!(\"CARGO_MANIFEST_DIR\"), \"/modelDescription/{model}.xml\"));\n"
     ))

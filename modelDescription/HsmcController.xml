@@ -10,7 +10,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="HsmcController"
-  guid="{e6d7c791-854c-4e8a-a010-48b5f28cb29d}"
+  guid="{e6d7c791-854c-4e8a-a010-48b5f28cb29e}"
   description="Hierarchical sliding-mode attitude controller, eqs. (50) and (57) of Liu (2020)"
   author="spherical-hsmc contributors"
   version="0.1.0"
@@ -34,6 +34,7 @@
 
   <UnitDefinitions>
     <Unit name="1"/>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="1/s"><BaseUnit s="-1"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
     <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
@@ -191,6 +192,10 @@
     <ScalarVariable name="law2_swing_gate" valueReference="45" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: HOLD follows the forced swing across u of each disturbance component its identifier has found, up to this size (L20)-(L23); larger components are fought. 0 = follow none (no identifier)">
       <Real unit="rad" start="0.015" min="0"/></ScalarVariable>
+    <!-- The independent variable (FMI 3.0 requires one; the same value references in both). -->
+    <ScalarVariable name="time" valueReference="46" causality="independent" variability="continuous"
+      description="Simulation time">
+      <Real unit="s"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

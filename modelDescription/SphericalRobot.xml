@@ -11,7 +11,7 @@
 <fmiModelDescription
   fmiVersion="2.0"
   modelName="SphericalRobot"
-  guid="{5b0f3a54-8c1e-4f0e-9d7a-2f6b1c9e4a02}"
+  guid="{5b0f3a54-8c1e-4f0e-9d7a-2f6b1c9e4a03}"
   description="Attitude dynamics of a spherical underwater exploring robot, eq. (28) of Liu (2020)"
   author="spherical-hsmc contributors"
   version="0.1.0"
@@ -22,7 +22,7 @@
 
   <!-- Model Exchange: the master integrates eq. (28)'s z1..z8 (phi, theta, psi, p, q, r,
        omega_sleeve, alpha) with its own solver; the one event indicator, cos(theta)^2 - 1e-6,
-       crosses zero 1 mrad before the Euler singularity theta = +-pi/2, where the simulation is
+       (euler_margin) crosses zero 1 mrad before the Euler singularity theta = +-pi/2, where the simulation is
        terminated with a message (Co-Simulation integrates a quaternion and goes on). -->
   <ModelExchange
     modelIdentifier="SphericalRobot"
@@ -48,6 +48,7 @@
     providesDirectionalDerivative="false"/>
 
   <UnitDefinitions>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/></Unit>
     <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
     <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
@@ -65,6 +66,12 @@
   </LogCategories>
 
   <DefaultExperiment startTime="0" stopTime="3" stepSize="0.001" tolerance="1e-6"/>
+
+  <!-- Which variables are the event indicators (FMI 2.0 counts them, FMI 3.0 names them; the
+       FMI 3.0 modelDescription is generated from this file). -->
+  <VendorAnnotations>
+    <Tool name="spherical-hsmc"><EventIndicators><Variable name="euler_margin"/></EventIndicators></Tool>
+  </VendorAnnotations>
 
   <ModelVariables>
     <!-- Inputs, held over a communication step -->
@@ -195,6 +202,14 @@
     <ScalarVariable name="der_alpha" valueReference="37" causality="local" variability="continuous" initial="calculated"
       description="z8' = z4 + z7, eq. (28)">
       <Real unit="rad/s" derivative="13"/></ScalarVariable>
+
+    <ScalarVariable name="euler_margin" valueReference="38" causality="local" variability="continuous" initial="calculated"
+      description="cos(theta)^2 - 1e-6: Model Exchange's event indicator, zero 1 mrad before the Euler singularity theta = +-pi/2">
+      <Real/></ScalarVariable>
+    <!-- The independent variable (FMI 3.0 requires one; the same value references in both). -->
+    <ScalarVariable name="time" valueReference="39" causality="independent" variability="continuous"
+      description="Simulation time">
+      <Real unit="s"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

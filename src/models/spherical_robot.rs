@@ -75,7 +75,8 @@ impl SphericalRobot {
     }
 
     /// Writes z' = eq. (28) at the state and inputs the variables hold: phi_dot, theta_dot, psi_dot
-    /// (z1'..z3', also eq. 5) and der_p .. der_alpha (z4'..z8').
+    /// (z1'..z3', also eq. 5) and der_p .. der_alpha (z4'..z8'), and the event indicator
+    /// euler_margin = cos(theta)^2 - EULER_LIMIT^2.
     fn write_derivatives(&self, v: &mut Values) {
         let dz = eq28(&Self::z(v), &Self::inputs(v), &self.gains);
         v[vr::phi_dot] = dz[0];
@@ -86,6 +87,8 @@ impl SphericalRobot {
         v[vr::der_r] = dz[5];
         v[vr::der_omega_sleeve] = dz[6];
         v[vr::der_alpha] = dz[7];
+        let c = v[vr::theta].cos();
+        v[vr::euler_margin] = c * c - EULER_LIMIT * EULER_LIMIT;
     }
 }
 
@@ -178,11 +181,6 @@ impl ModelExchange for SphericalRobot {
         }
         self.write_derivatives(v);
         Ok(())
-    }
-
-    fn event_indicators(&self, v: &Values, out: &mut [f64]) {
-        let c = v[vr::theta].cos();
-        out[0] = c * c - EULER_LIMIT * EULER_LIMIT;
     }
 
     fn event_update(&mut self, v: &mut Values, log: &Logger) -> Result<EventUpdate, Failure> {

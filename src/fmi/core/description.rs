@@ -76,8 +76,11 @@ pub struct ModelDescription {
     pub model_exchange: bool,
     /// The continuous states in the order of ModelStructure/Derivatives (the master's x[]).
     pub states: &'static [ContinuousState],
-    /// numberOfEventIndicators.
-    pub event_indicators: usize,
+    /// The event indicators' variables (numberOfEventIndicators of them; which ones, the XML's
+    /// vendor annotation says). The model computes them with the other variables.
+    pub event_indicators: &'static [u32],
+    /// The independent variable (`time`), which the layer keeps at the instance's time.
+    pub time: Option<u32>,
 }
 
 /// A continuous state and its derivative, by value reference (from `derivative=` in the XML).

@@ -183,6 +183,9 @@ impl<M: Model> Instance<M> {
                 return s;
             }
         }
+        if let Some(t) = M::DESCRIPTION.time {
+            self.values.set_real_at(t, self.time);
+        }
         if self.fsm == Fsm::Error {
             // Values stay readable for diagnosis; nothing is recalculated in the error state.
             return Status::Ok;

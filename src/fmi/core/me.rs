@@ -1,6 +1,7 @@
 //! Model Exchange over the core instance: the master owns time and the continuous states; the
 //! layer copies its x[] into the state variables the XML declares (`derivative=`), asks the model
-//! for the derivative variables and reads them back, and runs the event-mode calls. The checks
+//! for the derivative variables (and the event indicators' variables) and reads them back, and
+//! runs the event-mode calls. The checks
 //! are the same as for Co-Simulation: state masks (FMI 2.0 section 3.2.3), array sizes, finite
 //! numbers, and a failure that says why.
 
@@ -14,7 +15,6 @@ use super::state::{allowed, Fsm, Interface, Mask, Status};
 /// no `ModelExchange` bound (a Co-Simulation-only model has none).
 pub struct MeHooks<M> {
     pub derivatives: fn(&mut M, &mut Values, &Logger) -> ModelResult,
-    pub event_indicators: fn(&M, &Values, &mut [f64]),
     pub event_update: fn(&mut M, &mut Values, &Logger) -> Result<EventUpdate, Failure>,
 }
 
@@ -27,7 +27,7 @@ impl<M> Copy for MeHooks<M> {}
 
 impl<M: ModelExchange> MeHooks<M> {
     pub fn of() -> Self {
-        MeHooks { derivatives: M::derivatives, event_indicators: M::event_indicators, event_update: M::event_update }
+        MeHooks { derivatives: M::derivatives, event_update: M::event_update }
     }
 }
 
@@ -170,10 +170,11 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
+    /// The event indicators are variables the model computes with the others (the XML names them).
     pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
         const F: &str = "fmi2GetEventIndicators";
-        let n = M::DESCRIPTION.event_indicators;
-        if !self.me_check(F, allowed::GET_EVENT_INDICATORS) || !self.check_len(F, "event indicators", out.len(), n) {
+        let vrs = M::DESCRIPTION.event_indicators;
+        if !self.me_check(F, allowed::GET_EVENT_INDICATORS) || !self.check_len(F, "event indicators", out.len(), vrs.len()) {
             return Status::Error;
         }
         if self.fsm != Fsm::Error {
@@ -182,7 +183,9 @@ impl<M: Model> Instance<M> {
                 return s;
             }
         }
-        (self.hooks().event_indicators)(&self.model, &self.values, out);
+        for (o, &vr) in out.iter_mut().zip(vrs) {
+            *o = self.values.real_at(vr);
+        }
         if let Some(k) = out.iter().position(|v| !v.is_finite()) {
             return self.fail(format_args!("{F}: event indicator {k} = {} is not finite", out[k]));
         }

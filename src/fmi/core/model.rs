@@ -81,15 +81,13 @@ pub struct EventUpdate {
 
 /// A model exported for Model Exchange: the master integrates its continuous states (declared in
 /// the XML by `derivative=`; the layer copies the master's x[] into their variables and reads the
-/// derivative variables back) and handles its events.
+/// derivative variables back) and handles its events (the event indicators are variables the XML
+/// names; an event is where one changes sign).
 pub trait ModelExchange: Model {
-    /// Computes the derivative variables (and the outputs) from the state and input variables in
-    /// `values`. `Err(Discard)` where they are undefined: the layer never hands out a NaN.
+    /// Computes the derivative variables, the event indicators' variables and the outputs from the
+    /// state and input variables in `values`. `Err(Discard)` where they are undefined: the layer
+    /// never hands out a NaN.
     fn derivatives(&mut self, values: &mut Values, log: &Logger) -> ModelResult;
-
-    /// The event indicators (as many as numberOfEventIndicators) at the current values; an event
-    /// is where one changes sign.
-    fn event_indicators(&self, _values: &Values, _out: &mut [f64]) {}
 
     /// At an event (in event mode): update discrete states, or say the simulation must end.
     fn event_update(&mut self, _values: &mut Values, _log: &Logger) -> Result<EventUpdate, Failure> {

@@ -25,8 +25,9 @@ pub const MAGIC: &[u8; 8] = b"SHSMCFMU";
 /// by builds with another payload, are refused instead of being misread.
 /// 5: law 2's disturbance identifier (its sample window, a variable-length vector) and the clock
 /// in HsmcController's state, and a 46th variable (law2_swing_gate).
-/// 6: the interface (Co-Simulation or Model Exchange) first in the snapshot, and SphericalRobot's
-/// five derivative variables der_p .. der_alpha (38 variables).
+/// 6: the interface (Co-Simulation or Model Exchange) first in the snapshot; SphericalRobot's
+/// derivative variables der_p .. der_alpha, its event indicator and `time` (40 variables),
+/// HsmcController's `time` (47).
 pub const FORMAT_VERSION: u32 = 6;
 const HEADER: usize = 16;
 const TRAILER: usize = 4;
