@@ -9,6 +9,7 @@ import shutil
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Model, FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 from scipy.integrate import solve_ivp
 
 #: plant output -> controller input
@@ -81,15 +82,54 @@ class MeStepper:
         self.fmu.completedIntegratorStep()
 
 
+class Fmi3Slave:
+    """An FMI 3.0 Co-Simulation instance behind the FMI 2.0 calls this module makes (Real is
+    Float64, Integer is Int32; fmi3EnterInitializationMode takes what fmi2SetupExperiment took)."""
+
+    def __init__(self, md, unzip_dir, name):
+        self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=unzip_dir,
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self._experiment = {}
+
+    def __getattr__(self, name):  # instantiate, exitInitializationMode, terminate, freeInstance
+        return getattr(self.fmu, name)
+
+    def setupExperiment(self, startTime=0.0, stopTime=None, tolerance=None):
+        self._experiment = dict(startTime=startTime, stopTime=stopTime, tolerance=tolerance)
+
+    def enterInitializationMode(self):
+        self.fmu.enterInitializationMode(**self._experiment)
+
+    def getReal(self, vr):
+        return self.fmu.getFloat64(vr)
+
+    def setReal(self, vr, values):
+        self.fmu.setFloat64(vr, values)
+
+    def getInteger(self, vr):
+        return self.fmu.getInt32(vr)
+
+    def setInteger(self, vr, values):
+        self.fmu.setInt32(vr, values)
+
+    def doStep(self, currentCommunicationPoint, communicationStepSize):
+        self.fmu.doStep(currentCommunicationPoint, communicationStepSize)
+
+
 class Unit:
     """One FMU instance with its variables by name; `interface` "ModelExchange" runs an ME FMU
-    behind the Co-Simulation calls (MeStepper)."""
+    behind the Co-Simulation calls (MeStepper); an FMI 3.0 archive runs behind the same calls
+    (Fmi3Slave)."""
 
     def __init__(self, path, name, interface="CoSimulation"):
         self.md = read_model_description(path)
         self.dir = extract(path)
         self.vars = {v.name: v for v in self.md.modelVariables}
-        if interface == "ModelExchange":
+        if self.md.fmiVersion == "3.0":
+            if interface != "CoSimulation":
+                raise ValueError("FMI 3.0 archives run here as Co-Simulation")
+            self.fmu = Fmi3Slave(self.md, self.dir, name)
+        elif interface == "ModelExchange":
             self.fmu = MeStepper(self.md, self.dir, name)
         else:
             self.fmu = FMU2Slave(
@@ -107,7 +147,7 @@ class Unit:
         """Sets Real and Integer start values by name (before initialization)."""
         for name, value in values.items():
             v = self.vars[name]
-            if v.type == "Integer":
+            if v.type in ("Integer", "Int32"):
                 self.fmu.setInteger([v.valueReference], [int(value)])
             else:
                 self.fmu.setReal([v.valueReference], [float(value)])

@@ -1,4 +1,7 @@
-//! Packs the release cdylibs into FMI 2.0 FMUs (zip archives).
+//! Packs the release cdylibs into FMUs (zip archives): target/fmu/<Model>.fmu (FMI 2.0) and
+//! target/fmu/fmi3/<Model>.fmu (FMI 3.0, its modelDescription generated from the FMI 2.0 source by
+//! crate::fmi3). One library per platform serves both: it exports the FMI 2.0 and the FMI 3.0
+//! functions; the archives differ in their modelDescription.xml and binary folder names.
 
 use crate::{cargo, root, run, target_dir};
 use std::io::Write;
@@ -11,17 +14,62 @@ pub const MODELS: &[(&str, &str, &str)] = &[
     ("HsmcController", "hsmc_controller_fmu", "hsmc_controller"),
 ];
 
-/// The FMI platform folder and shared-library naming of the build host.
-fn platform() -> Result<(&'static str, &'static str, &'static str), String> {
-    // (FMI 2.0 platform, library prefix cargo uses, extension)
-    match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") => Ok(("linux64", "lib", "so")),
-        ("linux", "x86") => Ok(("linux32", "lib", "so")),
-        ("windows", "x86_64") => Ok(("win64", "", "dll")),
-        ("windows", "x86") => Ok(("win32", "", "dll")),
-        ("macos", _) => Ok(("darwin64", "lib", "dylib")),
-        (os, arch) => Err(format!("no FMI 2.0 platform name for {os}/{arch}")),
+/// The FMI versions an archive is written for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fmi {
+    V2,
+    V3,
+}
+
+/// The binary folder of an archive for a target (`os`, `arch` as Rust's std::env::consts name
+/// them): FMI 2.0's platform names (linux64, win64, ...), FMI 3.0's platform tuples
+/// (x86_64-linux, x86_64-windows, ...).
+pub fn binary_folder(fmi: Fmi, os: &str, arch: &str) -> Result<&'static str, String> {
+    match (fmi, os, arch) {
+        (Fmi::V2, "linux", "x86_64") => Ok("linux64"),
+        (Fmi::V2, "linux", "x86") => Ok("linux32"),
+        (Fmi::V2, "windows", "x86_64") => Ok("win64"),
+        (Fmi::V2, "windows", "x86") => Ok("win32"),
+        (Fmi::V2, "macos", _) => Ok("darwin64"),
+        (Fmi::V3, "linux", "x86_64") => Ok("x86_64-linux"),
+        (Fmi::V3, "linux", "aarch64") => Ok("aarch64-linux"),
+        (Fmi::V3, "linux", "x86") => Ok("x86-linux"),
+        (Fmi::V3, "windows", "x86_64") => Ok("x86_64-windows"),
+        (Fmi::V3, "windows", "x86") => Ok("x86-windows"),
+        (Fmi::V3, "macos", "x86_64") => Ok("x86_64-darwin"),
+        (Fmi::V3, "macos", "aarch64") => Ok("aarch64-darwin"),
+        (fmi, os, arch) => Err(format!("no {fmi:?} platform folder for {os}/{arch}")),
     }
+}
+
+/// How cargo names a cdylib on `os`: (prefix, extension).
+fn library_naming(os: &str) -> (&'static str, &'static str) {
+    match os {
+        "windows" => ("", "dll"),
+        "macos" => ("lib", "dylib"),
+        _ => ("lib", "so"),
+    }
+}
+
+/// One built library of a model for one target.
+pub struct Binary {
+    pub os: &'static str,
+    pub arch: &'static str,
+    pub bytes: Vec<u8>,
+}
+
+/// Writes one archive: the model description, the binaries under the version's folder names,
+/// the documentation.
+fn pack(path: &Path, fmi: Fmi, model: &str, md: &str, html: &str, binaries: &[Binary]) -> Result<(), String> {
+    let mut names = Vec::new();
+    for b in binaries {
+        let (_, ext) = library_naming(b.os);
+        names.push(format!("binaries/{}/{model}.{ext}", binary_folder(fmi, b.os, b.arch)?));
+    }
+    let mut entries: Vec<(&str, &[u8])> = vec![("modelDescription.xml", md.as_bytes())];
+    entries.extend(names.iter().zip(binaries).map(|(n, b)| (n.as_str(), b.bytes.as_slice())));
+    entries.push(("documentation/index.html", html.as_bytes()));
+    write_zip(path, &entries)
 }
 
 /// Builds both cdylibs in release mode and writes target/fmu/<Model>.fmu. Returns target/fmu.
@@ -32,25 +80,23 @@ pub fn dist() -> Result<PathBuf, String> {
         build.args(["-p", package]);
     }
     run(&mut build)?;
-    let (plat, prefix, ext) = platform()?;
+    let (os, arch) = (std::env::consts::OS, std::env::consts::ARCH);
+    let (prefix, ext) = library_naming(os);
     let out = target_dir().join("fmu");
-    std::fs::create_dir_all(&out).map_err(|e| e.to_string())?;
+    let out3 = out.join("fmi3");
+    std::fs::create_dir_all(&out3).map_err(|e| e.to_string())?;
     for (model, _, lib) in MODELS {
         let so = target_dir().join("release").join(format!("{prefix}{lib}.{ext}"));
         let xml_path = root().join("modelDescription").join(format!("{model}.xml"));
         let xml = std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
-        let binary = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
+        let binaries = [Binary { os, arch, bytes: std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))? }];
         let html = documentation(model, &xml)?;
-        let fmu = out.join(format!("{model}.fmu"));
-        write_zip(
-            &fmu,
-            &[
-                ("modelDescription.xml", xml.as_bytes()),
-                (&format!("binaries/{plat}/{model}.{ext}"), &binary),
-                ("documentation/index.html", html.as_bytes()),
-            ],
-        )?;
-        eprintln!("xtask: wrote {}", fmu.display());
+        let xml3 = crate::fmi3::model_description(&xml).map_err(|e| format!("{}: FMI 3.0: {e}", xml_path.display()))?;
+        for (fmi, dir, md) in [(Fmi::V2, &out, &xml), (Fmi::V3, &out3, &xml3)] {
+            let fmu = dir.join(format!("{model}.fmu"));
+            pack(&fmu, fmi, model, md, &html, &binaries)?;
+            eprintln!("xtask: wrote {}", fmu.display());
+        }
     }
     crate::ssp::write(&out)?;
     Ok(out)
@@ -98,8 +144,8 @@ pub fn documentation(model: &str, xml: &str) -> Result<String, String> {
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{model}</title></head><body>\n\
          <h1>{model}</h1>\n<p>{}</p>\n\
          <p>From Z. Liu, \"Hierarchical sliding mode attitude control of a spherical underwater exploring robot\", \
-         Mathematical Models in Engineering, 2020 (doi:10.21595/mme.2020.21252). FMI 2.0 Co-Simulation; \
-         see the project README for the errata and the measured behaviour of the printed law.</p>\n\
+         Mathematical Models in Engineering, 2020 (doi:10.21595/mme.2020.21252). FMI 2.0 and 3.0 \
+         (Co-Simulation; the plant also Model Exchange); see the project README for the errata and the measured behaviour of the printed law.</p>\n\
          <table border=\"1\" cellspacing=\"0\" cellpadding=\"3\">\n\
          <tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n\
          {rows}</table>\n</body></html>\n",

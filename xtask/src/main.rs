@@ -9,6 +9,7 @@
 //! - `hold-bound`: what any law could hold at the end of those runs (study/hold_bound.py).
 
 mod bench;
+mod fmi3;
 mod fmu;
 mod hold_bound;
 mod memcheck;

@@ -83,15 +83,16 @@ pub fn escape(s: &str) -> String {
     out
 }
 
-/// A minimal indenting XML writer: every attribute value goes through [`escape`].
-struct Xml {
+/// A minimal indenting XML writer: every attribute value goes through [`escape`] (also writes
+/// the FMI 3.0 model descriptions, crate::fmi3).
+pub struct Xml {
     out: String,
     depth: usize,
     open: Vec<String>,
 }
 
 impl Xml {
-    fn new() -> Self {
+    pub fn new() -> Self {
         Xml { out: String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"), depth: 0, open: Vec::new() }
     }
 
@@ -105,24 +106,31 @@ impl Xml {
         self.out.push_str(if empty { "/>\n" } else { ">\n" });
     }
 
-    fn start(&mut self, name: &str, attrs: &[(&str, String)]) {
+    pub fn start(&mut self, name: &str, attrs: &[(&str, String)]) {
         self.tag(name, attrs, false);
         self.open.push(name.to_string());
         self.depth += 1;
     }
 
-    fn empty(&mut self, name: &str, attrs: &[(&str, String)]) {
+    pub fn empty(&mut self, name: &str, attrs: &[(&str, String)]) {
         self.tag(name, attrs, true);
     }
 
-    fn end(&mut self) {
+    pub fn end(&mut self) {
         let name = self.open.pop().expect("end() without start()");
         self.depth -= 1;
         self.out.push_str(&"  ".repeat(self.depth));
         self.out.push_str(&format!("</{name}>\n"));
     }
 
-    fn finish(self) -> String {
+    /// A comment line (`text` must not contain "--").
+    pub fn comment(&mut self, text: &str) {
+        assert!(!text.contains("--"), "an XML comment cannot contain --");
+        self.out.push_str(&"  ".repeat(self.depth));
+        self.out.push_str(&format!("<!-- {text} -->\n"));
+    }
+
+    pub fn finish(self) -> String {
         assert!(self.open.is_empty(), "unclosed elements: {:?}", self.open);
         self.out
     }

@@ -1,2 +1,3 @@
-//! HsmcController.fmu: the FMI 2.0 CS C ABI for the attitude controller.
+//! HsmcController.fmu: the FMI 2.0 and FMI 3.0 Co-Simulation C ABIs for the attitude controller.
 spherical_hsmc::export_fmi2!(spherical_hsmc::models::HsmcController);
+spherical_hsmc::export_fmi3!(spherical_hsmc::models::HsmcController);

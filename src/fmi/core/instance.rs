@@ -41,6 +41,7 @@ pub struct Instance<M: Model> {
     magic: u64,
     pub log: Logger,
     pub(super) interface: Interface,
+    version: Version,
     /// The Model Exchange functions of the model (None: Co-Simulation only).
     pub(super) me: Option<MeHooks<M>>,
     pub(super) fsm: Fsm,
@@ -70,6 +71,7 @@ impl<M: Model> Instance<M> {
             magic: Self::magic(version),
             log,
             interface,
+            version,
             me,
             fsm: Fsm::Instantiated,
             time: 0.0,
@@ -98,6 +100,15 @@ impl<M: Model> Instance<M> {
         self.log.error(args);
         self.fsm = Fsm::Error;
         Status::Error
+    }
+
+    /// A function's name as this instance's FMI version calls it (messages name the function the
+    /// master called).
+    pub fn fname(&self, fmi2: &'static str) -> &'static str {
+        match self.version {
+            Version::Fmi2 => fmi2,
+            Version::Fmi3 => super::state::fmi3_name(fmi2),
+        }
     }
 
     pub fn interface(&self) -> Interface {
@@ -194,14 +205,14 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        const F: &str = "fmi2GetReal";
-        let s = self.prepare_get(F, vrs, VarType::Real);
+        let f = self.fname("fmi2GetReal");
+        let s = self.prepare_get(f, vrs, VarType::Real);
         if s == Status::Ok {
             // Status::Ok promises usable numbers: a model that evaluated to inf or NaN at finite
             // inputs and parameters (e.g. an overflow) is refused rather than passed on.
             if let Some(&vr) = vrs.iter().find(|&&vr| !self.values.real_at(vr).is_finite()) {
                 let (name, x) = (M::DESCRIPTION.variables[vr as usize].name, self.values.real_at(vr));
-                return self.fail(format_args!("{F}: {name} = {x} is not finite at these inputs and parameters"));
+                return self.fail(format_args!("{f}: {name} = {x} is not finite at these inputs and parameters"));
             }
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = self.values.real_at(vr);
@@ -211,7 +222,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        let s = self.prepare_get("fmi2GetInteger", vrs, VarType::Integer);
+        let s = self.prepare_get(self.fname("fmi2GetInteger"), vrs, VarType::Integer);
         if s == Status::Ok {
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = self.values.integer_at(vr);
@@ -221,7 +232,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        let s = self.prepare_get("fmi2GetBoolean", vrs, VarType::Boolean);
+        let s = self.prepare_get(self.fname("fmi2GetBoolean"), vrs, VarType::Boolean);
         if s == Status::Ok {
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = self.values.boolean_at(vr) as i32;
@@ -232,12 +243,17 @@ impl<M: Model> Instance<M> {
 
     /// No String variables: any value reference is unknown.
     pub fn no_strings(&mut self, func: &str, vrs: &[u32], mask: Mask) -> Status {
+        self.none_of_type(func, "String", vrs, mask)
+    }
+
+    /// No variables of type `ty`: any value reference is unknown, none is fine.
+    pub fn none_of_type(&mut self, func: &str, ty: &str, vrs: &[u32], mask: Mask) -> Status {
         if !self.check(func, mask) {
             return Status::Error;
         }
         match vrs.first() {
             None => Status::Ok,
-            Some(vr) => self.fail(format_args!("{func}: unknown value reference {vr} (this FMU has no String variables)")),
+            Some(vr) => self.fail(format_args!("{func}: unknown value reference {vr} (this FMU has no {ty} variables)")),
         }
     }
 
@@ -315,7 +331,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
-        let s = self.prepare_set("fmi2SetReal", vrs, VarType::Real, |i| vals[i]);
+        let s = self.prepare_set(self.fname("fmi2SetReal"), vrs, VarType::Real, |i| vals[i]);
         if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_real_at(vr, x);
@@ -325,7 +341,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
-        let s = self.prepare_set("fmi2SetInteger", vrs, VarType::Integer, |i| vals[i] as f64);
+        let s = self.prepare_set(self.fname("fmi2SetInteger"), vrs, VarType::Integer, |i| vals[i] as f64);
         if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_integer_at(vr, x);
@@ -335,7 +351,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
-        let s = self.prepare_set("fmi2SetBoolean", vrs, VarType::Boolean, |_| 0.0);
+        let s = self.prepare_set(self.fname("fmi2SetBoolean"), vrs, VarType::Boolean, |_| 0.0);
         if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_boolean_at(vr, x != 0);
@@ -345,21 +361,21 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
-        const F: &str = "fmi2SetupExperiment";
-        if !self.check(F, allowed::INSTANTIATED) {
+        let f = self.fname("fmi2SetupExperiment");
+        if !self.check(f, allowed::INSTANTIATED) {
             return Status::Error;
         }
         if !start.is_finite() {
-            return self.fail(format_args!("{F}: startTime {start} is not finite"));
+            return self.fail(format_args!("{f}: startTime {start} is not finite"));
         }
         if let Some(stop) = stop {
             if !(stop.is_finite() && stop >= start) {
-                return self.fail(format_args!("{F}: stopTime {stop} must be finite and >= startTime {start}"));
+                return self.fail(format_args!("{f}: stopTime {stop} must be finite and >= startTime {start}"));
             }
         }
         if let Some(tol) = tolerance {
             if !(tol.is_finite() && tol > 0.0) {
-                return self.fail(format_args!("{F}: tolerance {tol} must be finite and positive"));
+                return self.fail(format_args!("{f}: tolerance {tol} must be finite and positive"));
             }
         }
         self.time = start;
@@ -367,7 +383,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_initialization_mode(&mut self) -> Status {
-        if !self.check("fmi2EnterInitializationMode", allowed::INSTANTIATED) {
+        if !self.check(self.fname("fmi2EnterInitializationMode"), allowed::INSTANTIATED) {
             return Status::Error;
         }
         self.fsm = Fsm::InitializationMode;
@@ -376,19 +392,19 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {
-        const F: &str = "fmi2ExitInitializationMode";
-        if !self.check(F, allowed::INIT_MODE) {
+        let f = self.fname("fmi2ExitInitializationMode");
+        if !self.check(f, allowed::INIT_MODE) {
             return Status::Error;
         }
         let result = self
             .model
             .check_parameters(&self.values)
             .and_then(|_| self.model.exit_initialization(&mut self.values, &self.log));
-        if let Err(f) = result {
-            let f = match f {
+        if let Err(e) = result {
+            let e = match e {
                 Failure::Discard(m) | Failure::Error(m) => Failure::Error(m),
             };
-            return self.apply_failure(F, f);
+            return self.apply_failure(f, e);
         }
         // FMI 2.0: Co-Simulation is then at its first communication point, Model Exchange in
         // event mode.
@@ -397,11 +413,11 @@ impl<M: Model> Instance<M> {
             Interface::ModelExchange => Fsm::EventMode,
         };
         self.dirty = true;
-        self.refresh(F)
+        self.refresh(f)
     }
 
     pub fn terminate(&mut self) -> Status {
-        if !self.check("fmi2Terminate", allowed::TERMINATE) {
+        if !self.check(self.fname("fmi2Terminate"), allowed::TERMINATE) {
             return Status::Error;
         }
         self.fsm = Fsm::Terminated;
@@ -411,7 +427,7 @@ impl<M: Model> Instance<M> {
     /// Back to the state after fmi2Instantiate: start values, time 0. Debug logging settings and
     /// FMU states handed out stay as they are.
     pub fn reset(&mut self) -> Status {
-        if !self.check("fmi2Reset", allowed::ANY) {
+        if !self.check(self.fname("fmi2Reset"), allowed::ANY) {
             return Status::Error;
         }
         self.values.reset_to_start(M::DESCRIPTION);
@@ -442,8 +458,8 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetFMUstate: `*slot` is NULL (allocate) or a state of this instance (overwrite).
     pub fn get_fmu_state(&mut self, slot: &mut *mut Snapshot<M>) -> Status {
-        const F: &str = "fmi2GetFMUstate";
-        if !self.check(F, allowed::ANY) {
+        let f = self.fname("fmi2GetFMUstate");
+        if !self.check(f, allowed::ANY) {
             return Status::Error;
         }
         let snap = self.snapshot();
@@ -455,7 +471,7 @@ impl<M: Model> Instance<M> {
             // SAFETY: p is a live Box this instance allocated and has not freed.
             unsafe { **slot = snap };
         } else {
-            return self.fail(format_args!("{F}: *FMUstate is neither NULL nor a state of this instance"));
+            return self.fail(format_args!("{f}: *FMUstate is neither NULL nor a state of this instance"));
         }
         Status::Ok
     }
@@ -463,18 +479,18 @@ impl<M: Model> Instance<M> {
     // p is dereferenced only after owns(p) has found it among the live Boxes this instance made.
     #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn set_fmu_state(&mut self, p: *mut Snapshot<M>) -> Status {
-        const F: &str = "fmi2SetFMUstate";
-        if !self.check(F, allowed::ANY) {
+        let f = self.fname("fmi2SetFMUstate");
+        if !self.check(f, allowed::ANY) {
             return Status::Error;
         }
         if !self.owns(p) {
-            return self.fail(format_args!("{F}: not a state of this instance (NULL, freed or foreign)"));
+            return self.fail(format_args!("{f}: not a state of this instance (NULL, freed or foreign)"));
         }
         // SAFETY: owned, live.
         let snap = unsafe { &*p };
         if snap.interface != self.interface {
             let (theirs, mine) = (snap.interface, self.interface);
-            return self.fail(format_args!("{F}: a state of a {theirs:?} instance cannot be set into a {mine:?} instance"));
+            return self.fail(format_args!("{f}: a state of a {theirs:?} instance cannot be set into a {mine:?} instance"));
         }
         self.fsm = snap.fsm;
         self.time = snap.time;
@@ -486,15 +502,15 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn free_fmu_state(&mut self, slot: &mut *mut Snapshot<M>) -> Status {
-        const F: &str = "fmi2FreeFMUstate";
-        if !self.check(F, allowed::ANY) {
+        let f = self.fname("fmi2FreeFMUstate");
+        if !self.check(f, allowed::ANY) {
             return Status::Error;
         }
         if slot.is_null() {
             return Status::Ok;
         }
         let Some(i) = self.states.iter().position(|q| *q == *slot) else {
-            return self.fail(format_args!("{F}: not a state of this instance (already freed or foreign)"));
+            return self.fail(format_args!("{f}: not a state of this instance (already freed or foreign)"));
         };
         let p = self.states.swap_remove(i);
         // SAFETY: allocated by Box::into_raw in get/deserialize, removed from the list once.
@@ -515,7 +531,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn serialized_size(&mut self, p: *mut Snapshot<M>, size: &mut usize) -> Status {
-        match self.encode("fmi2SerializedFMUstateSize", p) {
+        match self.encode(self.fname("fmi2SerializedFMUstateSize"), p) {
             Ok(bytes) => {
                 *size = bytes.len();
                 Status::Ok
@@ -525,36 +541,37 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn serialize(&mut self, p: *mut Snapshot<M>, out: &mut [u8]) -> Status {
-        const F: &str = "fmi2SerializeFMUstate";
-        match self.encode(F, p) {
+        let f = self.fname("fmi2SerializeFMUstate");
+        match self.encode(f, p) {
             Ok(bytes) if bytes.len() <= out.len() => {
                 out[..bytes.len()].copy_from_slice(&bytes);
                 Status::Ok
             }
             Ok(bytes) => self.fail(format_args!(
-                "{F}: buffer of {} bytes, the state needs {} (ask fmi2SerializedFMUstateSize)",
+                "{f}: buffer of {} bytes, the state needs {} (ask {})",
                 out.len(),
-                bytes.len()
+                bytes.len(),
+                self.fname("fmi2SerializedFMUstateSize")
             )),
             Err(s) => s,
         }
     }
 
     pub fn deserialize(&mut self, buf: &[u8], slot: &mut *mut Snapshot<M>) -> Status {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        if !self.check(F, allowed::ANY) {
+        let f = self.fname("fmi2DeSerializeFMUstate");
+        if !self.check(f, allowed::ANY) {
             return Status::Error;
         }
         if !slot.is_null() && !self.owns(*slot) {
-            return self.fail(format_args!("{F}: *FMUstate is neither NULL nor a state of this instance"));
+            return self.fail(format_args!("{f}: *FMUstate is neither NULL nor a state of this instance"));
         }
         let snap = match Snapshot::<M>::decode(buf) {
             Ok(s) => s,
-            Err(e) => return self.fail(format_args!("{F}: {e}")),
+            Err(e) => return self.fail(format_args!("{f}: {e}")),
         };
         if snap.interface != self.interface {
             let (theirs, mine) = (snap.interface, self.interface);
-            return self.fail(format_args!("{F}: the buffer holds a state of a {theirs:?} instance, this is a {mine:?} instance"));
+            return self.fail(format_args!("{f}: the buffer holds a state of a {theirs:?} instance, this is a {mine:?} instance"));
         }
         if slot.is_null() {
             let p = Box::into_raw(Box::new(snap));
@@ -576,20 +593,20 @@ impl<M: Model> Instance<M> {
 
 impl<M: CoSimulation> Instance<M> {
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        const F: &str = "fmi2DoStep";
-        if !self.check_for(F, Interface::CoSimulation, allowed::STEP_COMPLETE) {
+        let f = self.fname("fmi2DoStep");
+        if !self.check_for(f, Interface::CoSimulation, allowed::STEP_COMPLETE) {
             return Status::Error;
         }
         if !(h.is_finite() && h > 0.0) {
-            return self.fail(format_args!("{F}: communicationStepSize {h} must be finite and positive"));
+            return self.fail(format_args!("{f}: communicationStepSize {h} must be finite and positive"));
         }
         if !t.is_finite() || (t - self.time).abs() > 1e-9 * self.time.abs().max(1.0) {
             let now = self.time;
             return self.fail(format_args!(
-                "{F}: currentCommunicationPoint {t} is not the FMU's time {now}"
+                "{f}: currentCommunicationPoint {t} is not the FMU's time {now}"
             ));
         }
-        let s = self.refresh(F);
+        let s = self.refresh(f);
         if s != Status::Ok {
             return s;
         }
@@ -599,8 +616,8 @@ impl<M: CoSimulation> Instance<M> {
                 self.dirty = true;
                 Status::Ok
             }
-            Err(f) => {
-                let s = self.apply_failure(F, f);
+            Err(e) => {
+                let s = self.apply_failure(f, e);
                 if s == Status::Discard {
                     self.fsm = Fsm::StepFailed;
                 }

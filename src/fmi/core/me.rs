@@ -51,7 +51,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_event_mode(&mut self) -> Status {
-        if !self.me_check("fmi2EnterEventMode", allowed::ENTER_EVENT_MODE) {
+        if !self.me_check(self.fname("fmi2EnterEventMode"), allowed::ENTER_EVENT_MODE) {
             return Status::Error;
         }
         self.fsm = Fsm::EventMode;
@@ -61,11 +61,11 @@ impl<M: Model> Instance<M> {
     /// fmi2NewDiscreteStates: the model's event update at the current values. This layer's models
     /// have no discrete states, so no further iteration and no time event is ever requested.
     pub fn new_discrete_states(&mut self, out: &mut EventUpdate) -> Status {
-        const F: &str = "fmi2NewDiscreteStates";
-        if !self.me_check(F, allowed::EVENT_MODE) {
+        let f = self.fname("fmi2NewDiscreteStates");
+        if !self.me_check(f, allowed::EVENT_MODE) {
             return Status::Error;
         }
-        let s = self.refresh(F);
+        let s = self.refresh(f);
         if s != Status::Ok {
             return s;
         }
@@ -74,12 +74,12 @@ impl<M: Model> Instance<M> {
                 *out = u;
                 Status::Ok
             }
-            Err(f) => self.apply_failure(F, f),
+            Err(e) => self.apply_failure(f, e),
         }
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> Status {
-        if !self.me_check("fmi2EnterContinuousTimeMode", allowed::EVENT_MODE) {
+        if !self.me_check(self.fname("fmi2EnterContinuousTimeMode"), allowed::EVENT_MODE) {
             return Status::Error;
         }
         self.fsm = Fsm::ContinuousTimeMode;
@@ -89,19 +89,19 @@ impl<M: Model> Instance<M> {
     /// fmi2CompletedIntegratorStep: nothing to do (completedIntegratorStepNotNeeded); never asks
     /// for event mode or termination (the event indicators do).
     pub fn completed_integrator_step(&mut self) -> Status {
-        if !self.me_check("fmi2CompletedIntegratorStep", allowed::CONTINUOUS_TIME_MODE) {
+        if !self.me_check(self.fname("fmi2CompletedIntegratorStep"), allowed::CONTINUOUS_TIME_MODE) {
             return Status::Error;
         }
         Status::Ok
     }
 
     pub fn set_time(&mut self, t: f64) -> Status {
-        const F: &str = "fmi2SetTime";
-        if !self.me_check(F, allowed::SET_TIME) {
+        let f = self.fname("fmi2SetTime");
+        if !self.me_check(f, allowed::SET_TIME) {
             return Status::Error;
         }
         if !t.is_finite() {
-            return self.fail(format_args!("{F}: time {t} is not finite"));
+            return self.fail(format_args!("{f}: time {t} is not finite"));
         }
         self.time = t;
         self.dirty = true;
@@ -109,15 +109,15 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
-        const F: &str = "fmi2SetContinuousStates";
+        let f = self.fname("fmi2SetContinuousStates");
         let states = M::DESCRIPTION.states;
-        if !self.me_check(F, allowed::CONTINUOUS_TIME_MODE) || !self.check_len(F, "states", x.len(), states.len()) {
+        if !self.me_check(f, allowed::CONTINUOUS_TIME_MODE) || !self.check_len(f, "states", x.len(), states.len()) {
             return Status::Error;
         }
         // Checked before anything is written: a refused call changes no state.
         if let Some((k, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             let name = M::DESCRIPTION.variables[states[k].state as usize].name;
-            return self.fail(format_args!("{F}: x[{k}] ({name}) = {v} refused: not a finite number"));
+            return self.fail(format_args!("{f}: x[{k}] ({name}) = {v} refused: not a finite number"));
         }
         for (s, &v) in states.iter().zip(x) {
             self.values.set_real_at(s.state, v);
@@ -146,24 +146,25 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Status {
-        let s = self.read_states("fmi2GetDerivatives", allowed::GET_DERIVATIVES, dx, |st| st.derivative);
+        let s = self.read_states(self.fname("fmi2GetDerivatives"), allowed::GET_DERIVATIVES, dx, |st| st.derivative);
         if s == Status::Ok {
             if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
                 let name = M::DESCRIPTION.variables[M::DESCRIPTION.states[k].derivative as usize].name;
-                return self.fail(format_args!("fmi2GetDerivatives: {name} = {} is not finite at these states and inputs", dx[k]));
+                let f = self.fname("fmi2GetDerivatives");
+                return self.fail(format_args!("{f}: {name} = {} is not finite at these states and inputs", dx[k]));
             }
         }
         s
     }
 
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
-        self.read_states("fmi2GetContinuousStates", allowed::GET_STATES, x, |st| st.state)
+        self.read_states(self.fname("fmi2GetContinuousStates"), allowed::GET_STATES, x, |st| st.state)
     }
 
     /// All states are of order one (angles and rates in rad, rad/s).
     pub fn get_nominals(&mut self, x: &mut [f64]) -> Status {
-        const F: &str = "fmi2GetNominalsOfContinuousStates";
-        if !self.me_check(F, allowed::GET_NOMINALS) || !self.check_len(F, "states", x.len(), M::DESCRIPTION.states.len()) {
+        let f = self.fname("fmi2GetNominalsOfContinuousStates");
+        if !self.me_check(f, allowed::GET_NOMINALS) || !self.check_len(f, "states", x.len(), M::DESCRIPTION.states.len()) {
             return Status::Error;
         }
         x.fill(1.0);
@@ -172,13 +173,13 @@ impl<M: Model> Instance<M> {
 
     /// The event indicators are variables the model computes with the others (the XML names them).
     pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
-        const F: &str = "fmi2GetEventIndicators";
+        let f = self.fname("fmi2GetEventIndicators");
         let vrs = M::DESCRIPTION.event_indicators;
-        if !self.me_check(F, allowed::GET_EVENT_INDICATORS) || !self.check_len(F, "event indicators", out.len(), vrs.len()) {
+        if !self.me_check(f, allowed::GET_EVENT_INDICATORS) || !self.check_len(f, "event indicators", out.len(), vrs.len()) {
             return Status::Error;
         }
         if self.fsm != Fsm::Error {
-            let s = self.refresh(F);
+            let s = self.refresh(f);
             if s != Status::Ok {
                 return s;
             }
@@ -187,7 +188,7 @@ impl<M: Model> Instance<M> {
             *o = self.values.real_at(vr);
         }
         if let Some(k) = out.iter().position(|v| !v.is_finite()) {
-            return self.fail(format_args!("{F}: event indicator {k} = {} is not finite", out[k]));
+            return self.fail(format_args!("{f}: event indicator {k} = {} is not finite", out[k]));
         }
         Status::Ok
     }

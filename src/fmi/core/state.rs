@@ -121,3 +121,39 @@ pub enum Version {
     Fmi2,
     Fmi3,
 }
+
+/// The FMI 3.0 name of an FMI 2.0 function the core implements (FMI 3.0's
+/// fmi3EnterInitializationMode does what fmi2SetupExperiment and fmi2EnterInitializationMode do).
+pub fn fmi3_name(fmi2: &'static str) -> &'static str {
+    match fmi2 {
+        "fmi2SetupExperiment" | "fmi2EnterInitializationMode" => "fmi3EnterInitializationMode",
+        "fmi2ExitInitializationMode" => "fmi3ExitInitializationMode",
+        "fmi2Terminate" => "fmi3Terminate",
+        "fmi2Reset" => "fmi3Reset",
+        "fmi2SetDebugLogging" => "fmi3SetDebugLogging",
+        "fmi2GetReal" => "fmi3GetFloat64",
+        "fmi2SetReal" => "fmi3SetFloat64",
+        "fmi2GetInteger" => "fmi3GetInt32",
+        "fmi2SetInteger" => "fmi3SetInt32",
+        "fmi2GetBoolean" => "fmi3GetBoolean",
+        "fmi2SetBoolean" => "fmi3SetBoolean",
+        "fmi2DoStep" => "fmi3DoStep",
+        "fmi2GetFMUstate" => "fmi3GetFMUState",
+        "fmi2SetFMUstate" => "fmi3SetFMUState",
+        "fmi2FreeFMUstate" => "fmi3FreeFMUState",
+        "fmi2SerializedFMUstateSize" => "fmi3SerializedFMUStateSize",
+        "fmi2SerializeFMUstate" => "fmi3SerializeFMUState",
+        "fmi2DeSerializeFMUstate" => "fmi3DeserializeFMUState",
+        "fmi2EnterEventMode" => "fmi3EnterEventMode",
+        "fmi2NewDiscreteStates" => "fmi3UpdateDiscreteStates",
+        "fmi2EnterContinuousTimeMode" => "fmi3EnterContinuousTimeMode",
+        "fmi2CompletedIntegratorStep" => "fmi3CompletedIntegratorStep",
+        "fmi2SetTime" => "fmi3SetTime",
+        "fmi2SetContinuousStates" => "fmi3SetContinuousStates",
+        "fmi2GetDerivatives" => "fmi3GetContinuousStateDerivatives",
+        "fmi2GetEventIndicators" => "fmi3GetEventIndicators",
+        "fmi2GetContinuousStates" => "fmi3GetContinuousStates",
+        "fmi2GetNominalsOfContinuousStates" => "fmi3GetNominalsOfContinuousStates",
+        other => other,
+    }
+}

@@ -8,9 +8,7 @@ use crate::fmi::core::instance::Instance;
 use crate::fmi::core::logger::{Logger, Sink};
 use crate::fmi::core::me::MeHooks;
 use crate::fmi::core::model::{CoSimulation, EventUpdate, Model};
-use crate::fmi::core::snapshot::Snapshot;
 use crate::fmi::core::state::{allowed, Interface, Mask, Status, Version};
-use std::ffi::CStr;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Runs `f` on the instance behind `c` (the core's guarded entry, FMI 2.0 tag).
@@ -50,49 +48,26 @@ pub unsafe fn instantiate<M: Model>(
     me: Option<MeHooks<M>>,
 ) -> fmi2Component {
     let result = catch_unwind(AssertUnwindSafe(|| {
-        let functions = functions.as_ref();
-        let sink = match functions.and_then(|f| f.logger.map(|cb| (cb, f.componentEnvironment))) {
-            Some((cb, env)) => Sink::Fmi2(cb, env),
+        let functions = functions.as_ref()?;
+        let sink = match functions.logger {
+            Some(cb) => Sink::Fmi2(cb, functions.componentEnvironment),
             None => Sink::None,
         };
         let log = Logger::new(sink, instance_name, M::DESCRIPTION.log_categories, logging_on != 0);
         const F: &str = "fmi2Instantiate";
-        if functions.is_none() {
-            return std::ptr::null_mut(); // no logger to say why
-        }
-        if instance_name.is_null() || *instance_name == 0 {
-            log.error(format_args!("{F}: instanceName must be a non-empty string"));
-            return std::ptr::null_mut();
-        }
-        let interface = match (fmu_type, me.is_some()) {
-            (t, _) if t == fmi2CoSimulation => Interface::CoSimulation,
-            (t, true) if t == fmi2ModelExchange => Interface::ModelExchange,
-            (_, true) => {
-                log.error(format_args!("{F}: fmuType {fmu_type}: this FMU supports Model Exchange (0) and Co-Simulation (1)"));
-                return std::ptr::null_mut();
-            }
-            (_, false) => {
-                log.error(format_args!("{F}: fmuType {fmu_type}: this FMU supports Co-Simulation (1) only"));
-                return std::ptr::null_mut();
+        let interface = match fmu_type {
+            t if t == fmi2CoSimulation => Interface::CoSimulation,
+            t if t == fmi2ModelExchange && me.is_some() => Interface::ModelExchange,
+            _ => {
+                let supported = if me.is_some() { "Model Exchange (0) and Co-Simulation (1)" } else { "Co-Simulation (1) only" };
+                log.error(format_args!("{F}: fmuType {fmu_type}: this FMU supports {supported}"));
+                return None;
             }
         };
-        if guid.is_null() {
-            log.error(format_args!("{F}: fmuGUID is NULL"));
-            return std::ptr::null_mut();
-        }
-        let given = CStr::from_ptr(guid).to_string_lossy();
-        if given != M::DESCRIPTION.guid {
-            log.error(format_args!(
-                "{F}: fmuGUID {given} does not match {} of {}",
-                M::DESCRIPTION.guid,
-                M::DESCRIPTION.model_identifier
-            ));
-            return std::ptr::null_mut();
-        }
-        log.trace(format_args!("{F}: {} instantiated for {interface:?}", M::DESCRIPTION.model_identifier));
-        Box::into_raw(Box::new(Instance::<M>::new(log, Version::Fmi2, interface, me))) as fmi2Component
+        let c = ffi::instantiate::<M>(log, Version::Fmi2, F, instance_name, guid, "fmuGUID", interface, me);
+        (!c.is_null()).then_some(c)
     }));
-    result.unwrap_or(std::ptr::null_mut())
+    result.ok().flatten().unwrap_or(std::ptr::null_mut())
 }
 
 /// # Safety
@@ -109,37 +84,7 @@ pub unsafe fn set_debug_logging<M: Model>(
     n: usize,
     categories: *const fmi2String,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2SetDebugLogging", |inst| {
-        const F: &str = "fmi2SetDebugLogging";
-        if !inst.check(F, allowed::ANY) {
-            return Status::Error;
-        }
-        let Some(cats) = slice(categories, n) else {
-            return inst.fail(format_args!("{F}: NULL categories with nCategories = {n}"));
-        };
-        if on == 0 || cats.is_empty() {
-            inst.log.set_all(on != 0);
-            return Status::Ok;
-        }
-        let mut mask = 0u64;
-        for &cat in cats {
-            if cat.is_null() {
-                return inst.fail(format_args!("{F}: NULL category name"));
-            }
-            let name = CStr::from_ptr(cat).to_string_lossy();
-            match M::DESCRIPTION.log_category(&name) {
-                Some(i) if i < 64 => mask |= 1 << i,
-                _ => {
-                    return inst.fail(format_args!(
-                        "{F}: unknown log category '{name}' (declared: {:?})",
-                        M::DESCRIPTION.log_categories
-                    ))
-                }
-            }
-        }
-        inst.log.set_only(mask);
-        Status::Ok
-    })
+    ffi::set_debug_logging::<M>(c, Version::Fmi2, "fmi2SetDebugLogging", on != 0, n, categories).into()
 }
 
 /// # Safety
@@ -233,49 +178,32 @@ pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize,
 /// # Safety
 /// FMI 2.0 pointer rules.
 pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    guarded::<M>(c, "fmi2GetFMUstate", |inst| match (state as *mut *mut Snapshot<M>).as_mut() {
-        Some(slot) => inst.get_fmu_state(slot),
-        None => inst.fail(format_args!("fmi2GetFMUstate: FMUstate is NULL")),
-    })
+    ffi::get_fmu_state::<M>(c, Version::Fmi2, "fmi2GetFMUstate", state).into()
 }
 /// # Safety
 /// FMI 2.0 pointer rules.
 pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    guarded::<M>(c, "fmi2SetFMUstate", |inst| inst.set_fmu_state(state as *mut Snapshot<M>))
+    ffi::set_fmu_state::<M>(c, Version::Fmi2, "fmi2SetFMUstate", state).into()
 }
 /// # Safety
 /// FMI 2.0 pointer rules.
 pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    guarded::<M>(c, "fmi2FreeFMUstate", |inst| match (state as *mut *mut Snapshot<M>).as_mut() {
-        Some(slot) => inst.free_fmu_state(slot),
-        None => inst.fail(format_args!("fmi2FreeFMUstate: FMUstate is NULL")),
-    })
+    ffi::free_fmu_state::<M>(c, Version::Fmi2, "fmi2FreeFMUstate", state).into()
 }
 /// # Safety
 /// FMI 2.0 pointer rules.
 pub unsafe fn serialized_fmu_state_size<M: Model>(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
-    guarded::<M>(c, "fmi2SerializedFMUstateSize", |inst| match size.as_mut() {
-        Some(size) => inst.serialized_size(state as *mut Snapshot<M>, size),
-        None => inst.fail(format_args!("fmi2SerializedFMUstateSize: size is NULL")),
-    })
+    ffi::serialized_fmu_state_size::<M>(c, Version::Fmi2, "fmi2SerializedFMUstateSize", state, size).into()
 }
 /// # Safety
 /// FMI 2.0 pointer rules: `buf` holds `size` bytes.
 pub unsafe fn serialize_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate, buf: *mut fmi2Byte, size: usize) -> fmi2Status {
-    guarded::<M>(c, "fmi2SerializeFMUstate", |inst| match slice_mut(buf as *mut u8, size) {
-        Some(out) if !buf.is_null() => inst.serialize(state as *mut Snapshot<M>, out),
-        _ => inst.fail(format_args!("fmi2SerializeFMUstate: serializedState is NULL")),
-    })
+    ffi::serialize_fmu_state::<M>(c, Version::Fmi2, "fmi2SerializeFMUstate", state, buf as *mut u8, size).into()
 }
 /// # Safety
 /// FMI 2.0 pointer rules: `buf` holds `size` bytes.
 pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, buf: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
-    guarded::<M>(c, "fmi2DeSerializeFMUstate", |inst| {
-        match (slice(buf as *const u8, size), (state as *mut *mut Snapshot<M>).as_mut()) {
-            (Some(bytes), Some(slot)) if !buf.is_null() => inst.deserialize(bytes, slot),
-            _ => inst.fail(format_args!("fmi2DeSerializeFMUstate: serializedState or FMUstate is NULL")),
-        }
-    })
+    ffi::deserialize_fmu_state::<M>(c, Version::Fmi2, "fmi2DeSerializeFMUstate", buf as *const u8, size, state).into()
 }
 
 /// Functions this FMU does not provide (the XML says so): Status::Error, with the reason.
@@ -283,12 +211,7 @@ pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, buf: *const fmi2
 /// # Safety
 /// FMI 2.0 pointer rules.
 pub unsafe fn unsupported<M: Model>(c: fmi2Component, func: &'static str, mask: Mask, why: &'static str) -> fmi2Status {
-    guarded::<M>(c, func, |inst| {
-        if !inst.check(func, mask) {
-            return Status::Error;
-        }
-        inst.fail(format_args!("{func} is not supported: {why}"))
-    })
+    ffi::unsupported::<M>(c, Version::Fmi2, func, mask, why).into()
 }
 
 /// # Safety
@@ -395,20 +318,14 @@ pub unsafe fn set_time<M: Model>(c: fmi2Component, t: f64) -> fmi2Status {
 /// # Safety
 /// FMI 2.0 pointer rules: `x` holds `nx` elements.
 pub unsafe fn set_continuous_states<M: Model>(c: fmi2Component, x: *const f64, nx: usize) -> fmi2Status {
-    guarded::<M>(c, "fmi2SetContinuousStates", |inst| match slice(x, nx) {
-        Some(x) => inst.set_continuous_states(x),
-        None => null_array(inst, "fmi2SetContinuousStates", nx),
-    })
+    ffi::with_array::<M, f64>(c, Version::Fmi2, "fmi2SetContinuousStates", x as *mut f64, nx, |inst, x| inst.set_continuous_states(x)).into()
 }
 macro_rules! me_getter {
     ($name:ident, $func:literal, $method:ident) => {
         /// # Safety
         /// FMI 2.0 pointer rules: the array holds `n` elements.
         pub unsafe fn $name<M: Model>(c: fmi2Component, out: *mut f64, n: usize) -> fmi2Status {
-            guarded::<M>(c, $func, |inst| match slice_mut(out, n) {
-                Some(out) => inst.$method(out),
-                None => null_array(inst, $func, n),
-            })
+            ffi::with_array::<M, f64>(c, Version::Fmi2, $func, out, n, |inst, out| inst.$method(out)).into()
         }
     };
 }
