@@ -13,7 +13,7 @@ TARGET = (math.pi / 6, math.pi / 3, math.pi / 2)  # paper Section 6
 
 def _python_blocks():
     blocks = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
-    assert len(blocks) == 3, "README's python examples: the fmpy loop, the SSP in fmpy, the SSP in ecos"
+    assert len(blocks) == 4, "README's python examples: the fmpy loop, the SSP in fmpy, the SSP in ecos, the interfaces"
     return blocks
 
 
@@ -48,6 +48,16 @@ def test_readme_ssp_in_fmpy_runs(fmu_dir):
 
 def test_readme_ssp_in_ecos_reaches_the_target(fmu_dir):
     _angles_printed(_run_as_a_user_would(_python_blocks()[2], fmu_dir), "ecos at 2 s: phi, theta, psi = ", 0.02)
+
+
+def test_readme_interfaces_example_agrees(fmu_dir):
+    """The plant as Model Exchange (CVode), as Co-Simulation and as FMI 3.0 Co-Simulation: the
+    same theta at 1 s (to CVode's tolerance; FMI 3.0 CS to the printed digits of FMI 2.0 CS)."""
+    out = _run_as_a_user_would(_python_blocks()[3], fmu_dir)
+    m = re.search(r"theta at 1 s: ME (-?[\d.]+), CS (-?[\d.]+) rad\nFMI 3.0 CS: theta at 1 s (-?[\d.]+) rad", out)
+    assert m, out
+    me, cs, cs3 = map(float, m.groups())
+    assert abs(me - cs) < 1e-6 and cs3 == cs, out
 
 
 def test_readme_lists_every_variable():
