@@ -247,3 +247,21 @@ pub unsafe fn with_array<M: Model, T>(
         None => inst.fail(format_args!("{func}: NULL array with n = {n}")),
     })
 }
+
+/// fmi2/fmi3CompletedIntegratorStep: both flags false (this layer never asks for event mode or
+/// termination here; the event indicators do). `B` is the version's boolean (int or bool).
+///
+/// # Safety
+/// As [`guarded`]; the flag pointers NULL or valid.
+pub unsafe fn completed_integrator_step<M: Model, B: From<bool>>(c: *mut c_void, version: Version, func: &'static str, enter_event_mode: *mut B, terminate: *mut B) -> Status {
+    guarded::<M>(c, version, func, |inst| match (enter_event_mode.as_mut(), terminate.as_mut()) {
+        (Some(e), Some(t)) => {
+            let s = inst.completed_integrator_step();
+            if s == Status::Ok {
+                (*e, *t) = (B::from(false), B::from(false));
+            }
+            s
+        }
+        _ => inst.fail(format_args!("{func}: enterEventMode or terminateSimulation is NULL")),
+    })
+}

@@ -299,16 +299,7 @@ pub unsafe fn completed_integrator_step<M: Model>(
     enter_event_mode: *mut fmi2Boolean,
     terminate: *mut fmi2Boolean,
 ) -> fmi2Status {
-    guarded::<M>(c, "fmi2CompletedIntegratorStep", |inst| match (enter_event_mode.as_mut(), terminate.as_mut()) {
-        (Some(e), Some(t)) => {
-            let s = inst.completed_integrator_step();
-            if s == Status::Ok {
-                (*e, *t) = (fmi2False, fmi2False);
-            }
-            s
-        }
-        _ => inst.fail(format_args!("fmi2CompletedIntegratorStep: enterEventMode or terminateSimulation is NULL")),
-    })
+    ffi::completed_integrator_step::<M, _>(c, Version::Fmi2, "fmi2CompletedIntegratorStep", enter_event_mode, terminate).into()
 }
 /// # Safety
 /// FMI 2.0 pointer rules.

@@ -310,16 +310,7 @@ pub unsafe fn update_discrete_states<M: Model>(
 /// # Safety
 /// FMI 3.0 pointer rules.
 pub unsafe fn completed_integrator_step<M: Model>(c: fmi3Instance, _no_prior: fmi3Boolean, enter_event_mode: *mut fmi3Boolean, terminate: *mut fmi3Boolean) -> fmi3Status {
-    guarded::<M>(c, "fmi3CompletedIntegratorStep", |inst| match (enter_event_mode.as_mut(), terminate.as_mut()) {
-        (Some(e), Some(t)) => {
-            let s = inst.completed_integrator_step();
-            if s == Status::Ok {
-                (*e, *t) = (fmi3False, fmi3False);
-            }
-            s
-        }
-        _ => inst.fail(format_args!("fmi3CompletedIntegratorStep: enterEventMode or terminateSimulation is NULL")),
-    })
+    ffi::completed_integrator_step::<M, _>(c, V, "fmi3CompletedIntegratorStep", enter_event_mode, terminate).into()
 }
 /// # Safety
 /// FMI 3.0 pointer rules.
