@@ -446,7 +446,8 @@ def main(argv=None):
     ap.add_argument("--out", required=True, type=pathlib.Path)
     ap.add_argument("--plant-interface", choices=["CoSimulation", "ModelExchange"], default="CoSimulation",
                     help="run the plant FMU as Co-Simulation (its own quaternion RK4) or as Model Exchange "
-                         "(eq. (28) in z1..z8, integrated by scipy between communication points)")
+                         "(eq. (28) in z1..z8, integrated by scipy between communication points; slow for the printed "
+                         "law's switching torques, README 'Which interface for which tool')")
     args = ap.parse_args(argv)
     t_start = time.time()
     plant = str(args.fmu_dir / "SphericalRobot.fmu")
