@@ -189,6 +189,8 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
         }
         let min = float(elem.attribute("min"), f64::NEG_INFINITY)?;
         let max = float(elem.attribute("max"), f64::INFINITY)?;
+        // A local derivative or event indicator: Co-Simulation computes it only when it is read.
+        let lazy = causality == "local" && (elem.attribute("derivative").is_some() || indicator_names.contains(&name));
         let initial = match initial {
             None => "Unspecified".to_string(),
             Some(s) => camel(s),
@@ -197,7 +199,7 @@ fn generate(model: &str, xml: &str) -> Result<String, String> {
             table,
             "    Variable {{ name: {name:?}, value_reference: {vr}, var_type: VarType::{ty}, \
              causality: Causality::{}, variability: Variability::{}, initial: Initial::{initial}, \
-             start: {start}, min: {}, max: {} }},",
+             start: {start}, min: {}, max: {}, lazy: {lazy} }},",
             camel(causality),
             camel(variability),
             lit(min),

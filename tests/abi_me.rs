@@ -538,3 +538,32 @@ fn me_random_call_sequences() {
     eprintln!("me fuzz: OK {} warning {} discard {} error {}", stats[0], stats[1], stats[2], stats[3]);
     assert!(stats[OK as usize] > 1000 && stats[ERROR as usize] > 1000 && stats[DISCARD as usize] > 20, "{stats:?}");
 }
+
+/// Co-Simulation computes the local derivative variables and the event indicator only when they
+/// are read: after steps and a change of the torques they are those Model Exchange gives at the
+/// same state and inputs, bit for bit (a stale value would differ).
+#[test]
+fn co_simulation_reads_fresh_derivative_variables() {
+    let fmu = plant();
+    let cs = fmu.instance("cs-derivatives");
+    cs.init();
+    let tau = [fmu.vr("tau1"), fmu.vr("tau2")];
+    let lazy: Vec<u32> = ["der_p", "der_q", "der_r", "der_omega_sleeve", "der_alpha", "euler_margin"].iter().map(|n| fmu.vr(n)).collect();
+    let me = reach(ContinuousTimeMode, "me-derivatives");
+    let mut t = 0.0;
+    for (k, u) in [[0.3, -0.2], [0.0, 0.5], [-0.4, 0.1]].iter().enumerate() {
+        assert_eq!(cs.set_real(&tau, u), OK);
+        for _ in 0..50 {
+            assert_eq!(cs.do_step(t, 1e-3), OK);
+            t += 1e-3;
+        }
+        let next = [[0.7, 0.2], [-0.1, -0.3], [0.2, 0.0]][k];
+        let before = cs.reals(&lazy);
+        assert_eq!(cs.set_real(&tau, &next), OK);
+        let got = cs.reals(&lazy);
+        assert_ne!(got[..4], before[..4], "the torques moved, the derivatives must too");
+        assert_eq!(me.set_real(&tau, &next), OK);
+        assert_eq!(me.set_states(&cs.reals(&fmu.states)), OK);
+        assert_eq!(me.reals(&lazy), got, "step {k}");
+    }
+}

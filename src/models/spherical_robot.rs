@@ -119,13 +119,13 @@ impl Model for SphericalRobot {
             self.gains = Self::gains(v);
             self.state = Self::initial_state(v);
             self.write_outputs(v, self.state.euler[1].sin_cos());
-        }
-        // After initialization the outputs are functions of the state alone (no direct
-        // feedthrough from tau or d), and every change of the state writes them; the derivative
-        // variables also depend on the inputs. (Model Exchange: see `derivatives`.)
-        if v[vr::theta].cos().abs() >= GIMBAL_LOCK {
             self.write_derivatives(v);
         }
+        // After initialization the outputs are functions of the state alone (no direct
+        // feedthrough from tau or d), and every change of the state writes them. The derivative
+        // variables (which also depend on the inputs) come from `derivatives`: in Model Exchange
+        // with every evaluation, in Co-Simulation only when a master reads one (the layer calls
+        // it then), so a set of the torques stays cheap.
         Ok(())
     }
 

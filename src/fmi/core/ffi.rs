@@ -126,6 +126,7 @@ pub unsafe fn instantiate<M: Model>(
         log.error(format_args!("{func}: {token_name} {given} does not match {} of {}", M::DESCRIPTION.guid, M::DESCRIPTION.model_identifier));
         return std::ptr::null_mut();
     }
+    // `me` is kept for Co-Simulation too: it computes the lazy variables when they are read.
     if interface == Interface::ModelExchange && me.is_none() {
         log.error(format_args!("{func}: {} is a Co-Simulation FMU only", M::DESCRIPTION.model_identifier));
         return std::ptr::null_mut();

@@ -49,6 +49,9 @@ pub struct Instance<M: Model> {
     pub(super) values: Values,
     /// Inputs, states or parameters changed since outputs were last calculated.
     pub(super) dirty: bool,
+    /// Co-Simulation: the lazy variables (local derivatives, event indicators) are older than the
+    /// last calculation. Not part of an FMU state: set again on restoring one.
+    derived_stale: bool,
     /// Parameters may have changed since the model last derived from them
     /// ([`Model::parameters_changed`]). Not part of an FMU state: set again on restoring one.
     params_dirty: bool,
@@ -77,6 +80,7 @@ impl<M: Model> Instance<M> {
             time: 0.0,
             values: Values::from_start(M::DESCRIPTION),
             dirty: true,
+            derived_stale: true,
             params_dirty: true,
             model: M::new(),
             states: Vec::new(),
@@ -169,6 +173,7 @@ impl<M: Model> Instance<M> {
                 return self.apply_failure(func, f);
             }
             self.dirty = false;
+            self.derived_stale = self.interface == Interface::CoSimulation;
         }
         Status::Ok
     }
@@ -189,9 +194,11 @@ impl<M: Model> Instance<M> {
         if !self.check(func, allowed::GET) {
             return Status::Error;
         }
+        let mut lazy = false;
         for &vr in vrs {
-            if let Err(s) = self.lookup(func, vr, ty) {
-                return s;
+            match self.lookup(func, vr, ty) {
+                Ok(v) => lazy |= v.lazy,
+                Err(s) => return s,
             }
         }
         if let Some(t) = M::DESCRIPTION.time {
@@ -201,7 +208,18 @@ impl<M: Model> Instance<M> {
             // Values stay readable for diagnosis; nothing is recalculated in the error state.
             return Status::Ok;
         }
-        self.refresh(func)
+        let s = self.refresh(func);
+        if s != Status::Ok || !(lazy && self.derived_stale) {
+            return s;
+        }
+        // Co-Simulation reads a local derivative or indicator: the model's derivatives now.
+        if let Some(me) = self.me {
+            if let Err(e) = (me.derivatives)(&mut self.model, &mut self.values, &self.log) {
+                return self.apply_failure(func, e);
+            }
+        }
+        self.derived_stale = false;
+        Status::Ok
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
@@ -498,6 +516,7 @@ impl<M: Model> Instance<M> {
         self.values.clone_from(&snap.values);
         self.model = snap.model.clone();
         self.params_dirty = true;
+        self.derived_stale = true;
         Status::Ok
     }
 

@@ -77,9 +77,12 @@ pub unsafe fn instantiate_co_simulation<M: Model>(
     env: fmi3InstanceEnvironment,
     log_message: fmi3LogMessageCallback,
     _intermediate_update: fmi3IntermediateUpdateCallback,
+    me: Option<MeHooks<M>>,
 ) -> fmi3Instance {
     let refuse = (event_mode_used != 0).then_some("eventModeUsed: this FMU's Co-Simulation has no event mode (hasEventMode is false)");
-    instantiate::<M>("fmi3InstantiateCoSimulation", name, token, logging_on, env, log_message, Interface::CoSimulation, None, refuse)
+    // `me` also serves Co-Simulation: the model's derivatives give the local derivative variables
+    // when they are read.
+    instantiate::<M>("fmi3InstantiateCoSimulation", name, token, logging_on, env, log_message, Interface::CoSimulation, me, refuse)
 }
 
 /// # Safety
@@ -434,7 +437,7 @@ macro_rules! export_fmi3 {
                 logging: fmi3Boolean, event_mode_used: fmi3Boolean, early_return: fmi3Boolean, required: *const fmi3ValueReference,
                 n_required: usize, env: fmi3InstanceEnvironment, log: fmi3LogMessageCallback,
                 update: fmi3IntermediateUpdateCallback) -> fmi3Instance {
-                a::instantiate_co_simulation::<M>(name, token, res, visible, logging, event_mode_used, early_return, required, n_required, env, log, update)
+                a::instantiate_co_simulation::<M>(name, token, res, visible, logging, event_mode_used, early_return, required, n_required, env, log, update, $me)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(name: fmi3String, _token: fmi3String, _res: fmi3String, _visible: fmi3Boolean,
