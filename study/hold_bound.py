@@ -10,21 +10,29 @@ The model (docs/law2-research.md, section R3): near the target the error is a sm
 frame, e'' = a + w(t), w the disturbance of eq. (31) mapped to the body rates at the target
 attitude; the roll acceleration and the acceleration along u are free (tau1 and tau2 have two
 orders of magnitude more than any w needs), the acceleration across u is bounded by `authority`
-(the mean push of an in-phase dither, (L18): 0.021 rad/s2 at law 2's default cap; 0: none). u's
-angle in the y-z plane is beta(t) = b0 + c (t - t0) + (2 k4/k1) int int w1 (F2, F4: holding the
-roll against w1 spins the sleeve), b0 the aim (free), c the sleeve-plus-shell momentum at t0 that
-the disturbance leaves along the way (computed with theta at its target). The band is on the
-Euler angles: |J^-1 e| <= 0.02, J the Euler-rate matrix of eq. (5) at the target. Each (case,
-window, aim) is a sparse linear programme for the smallest excess s over the band (s = 0:
-holdable).
+(what law 2's in-phase dither (L18) pushes at its default cap: |kappa| A b / 2 = 0.051 rad/s2; 0:
+none). u's angle in the y-z plane is beta(t) = b0 + c0 (t - t0) + (2 k4/k1) int int w1 (F2, F4:
+holding the roll against w1 spins the sleeve) + (1 + kappa) e_x (a roll offset inside the band
+turns u: the static steering, linearised about the push that cancels w along u), b0 the aim
+(free) and c0 the sleeve-plus-shell momentum at t0. c0 is a decision too: c' = (2 k4/k1)(d1 - d3
+sin theta) along whatever path the approach takes, so c0 may lie anywhere in (2 k4/k1) [int d1 -
+int |d3|, int d1 + int |d3|] over [0, t0] (`momentum_range`); the nominal value, theta at its
+target all the way, is tried first. The band is on the Euler angles: |J^-1 e| <= 0.02, J the
+Euler-rate matrix of eq. (5) at the target. Each (case, window, aim, c0) is a sparse linear
+programme for the smallest excess s over the band (s = 0: holdable).
 
 With --end the window ends later than the Monte Carlo's 10 s: a hold that must last. With --dither
-the across-u authority is not a fixed bound but bought with band, as a roll/push dither buys it
-((L18)): the dither's swing of the tilt along u, s, and of the roll, b, are variables of every
-step, its push across u is at most PUSH_PER_SWING s and at most PUSH_PER_ROLL b (together exactly
-what some frequency and amplitudes within the torque limits can give), and the error plus both
-swings must stay in the band. (Favourable to the law: the whole of both torque budgets goes to
-the dither, and its mean push acts at once, without averaging over a period.)
+the across-u authority is not a fixed bound but bought with band, as a roll/push dither buys it:
+the dither's swing of the tilt along u, s, and of the roll, b, are variables of every step; its
+mean push across u is kappa <phi a_u> = kappa <p' s> (the push along u a_u tilts u with the roll
+phi by (1 + kappa) phi (F2), and the roll acceleration p' about the axis tilted by the along-u
+swing s pushes across u by -p' s; for a periodic dither <phi a_u> = <p' s> by parts, so the two
+add to kappa <phi a_u>). Whatever the waveform, |<phi a_u>| <= b k2 tau2max and |<p' s>| <= s k1
+tau1max, so the push across u is at most PUSH_PER_SWING s and at most PUSH_PER_ROLL b (a sinusoid
+gets half of either), and the error plus both swings must stay in the band. (Favourable to the
+law: the whole of both torque budgets goes to the dither, and its mean push acts at once, without
+averaging over a period.) tests/python/test_hold_bound.py checks these averaged models against
+eq. (28) by simulation.
 
 With --arrivals (a montecarlo.csv) the window is [8, 10] s and the start is no longer free: each
 run starts from the plant state law 2 had reached at 8 s (recorded by the Monte Carlo), so the
@@ -49,14 +57,26 @@ import montecarlo as mc  # noqa: E402  (study/, beside this file: the sampler an
 
 SPIN = 2 * mc.K4 / mc.K1  # c' = (2 k4/k1) w1, F4
 END = mc.STOP_TIME  # s, the Monte Carlo's run length
-# (L18)'s dither at frequency w with push amplitude A along u and roll amplitude b: it swings the
-# tilt by s = A/w^2 along u and turns u by |1 + kappa| b (F2), so its mean push across u is
-# a = A |1 + kappa| b / 2. Some w gives a from swings s and b within the torque limits (the roll
-# b w^2 <= k1 tau1max, the push A <= k2 tau2max; the Monte Carlo's limits) exactly when
-# a <= |1 + kappa| k1 tau1max s / 2 and a <= |1 + kappa| k2 tau2max b / 2.
-KAPPA = 1 - 2 * mc.K4 / mc.K1  # F2
-PUSH_PER_SWING = abs(1 + KAPPA) * mc.K1 * mc.TAU1_MAX / 2  # 1/s2: 6.5
-PUSH_PER_ROLL = abs(1 + KAPPA) * mc.K2 * mc.TAU2_MAX / 2  # 1/s2: 9.3
+KAPPA = 1 - 2 * mc.K4 / mc.K1  # F2: alpha' = kappa p + c; -1.70 with the estimated inertias
+# The push across u of a roll/push dither (module docstring): kappa <phi a_u>, phi the roll, a_u
+# the push along u. The sleeve turning u alone would give (1 + kappa) <phi a_u> (-0.70, the
+# coefficient before issue 22); the roll axis tilted by the along-u swing adds -<p' s> = -<phi a_u>.
+ACROSS_PER_PRODUCT = abs(KAPPA)  # 1.70
+STEER = 1 + KAPPA  # u's turn per rad of static roll offset (F2): -0.70
+
+
+def sinusoid_push(push, roll):
+    """Mean push across u [rad/s2] of an in-phase sinusoidal dither with push amplitude `push`
+    along u [rad/s2] and roll amplitude `roll` [rad]: |kappa| A b / 2."""
+    return ACROSS_PER_PRODUCT * push * roll / 2
+
+
+LAW2_DITHER = sinusoid_push(10.0, 0.006)  # law 2's default cap and roll (src/law2.rs, (L18)): 0.051 rad/s2
+# Waveform-free: |kappa <phi a_u>| <= |kappa| b k2 tau2max and |kappa <p' s>| <= |kappa| s k1 tau1max
+# (the Monte Carlo's limits).
+PUSH_PER_SWING = ACROSS_PER_PRODUCT * mc.K1 * mc.TAU1_MAX  # 1/s2: 31.5
+PUSH_PER_ROLL = ACROSS_PER_PRODUCT * mc.K2 * mc.TAU2_MAX  # 1/s2: 45.3
+C0_GRID = 9  # values of c0 tried over its reachable range when the nominal one does not hold
 AIMS = 24  # aims b0 tried over [0, pi) (u and -u are the same direction for tau2)
 FEASIBLE = 1e-6  # rad: an excess below this is holdable (LP tolerance)
 
@@ -79,6 +99,23 @@ def momentum_at(case, t0, scale):
     return SPIN * (integral[0] - math.sin(case["theta_ref"]) * integral[2])
 
 
+def momentum_range(case, t0, scale, h=1e-3):
+    """The c at t0 that some approach can reach [rad/s]: c' = (2 k4/k1)(d1 - d3 sin theta) with
+    theta free along the way, so (2 k4/k1) [int d1 - int |d3|, int d1 + int |d3|] over [0, t0]
+    (a superset: theta cannot jump, and must end at its target)."""
+    signal = mc.disturbance_signal(case, scale)
+    t = (np.arange(int(round(t0 / h))) + 0.5) * h
+    d = np.array([signal(x) for x in t]).reshape(-1, 3)
+    i1, i3 = d[:, 0].sum() * h, np.abs(d[:, 2]).sum() * h
+    return SPIN * (i1 - i3), SPIN * (i1 + i3)
+
+
+def c0_candidates(case, t0, scale, grid=C0_GRID):
+    """The nominal c0 (theta at its target since t = 0) first, then `grid` values over the range."""
+    lo, hi = momentum_range(case, t0, scale)
+    return [momentum_at(case, t0, scale)] + list(np.linspace(lo, hi, grid))
+
+
 def euler_to_body(phi, theta):
     """J of eq. (5) inverted: body rates from Euler rates at (phi, theta)."""
     sf, cf, st, ct = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
@@ -93,7 +130,7 @@ class Window:
         phi, th = case["phi_ref"], case["theta_ref"]
         signal = mc.disturbance_signal(case, scale)
         quad = t0 + h * (np.arange(n)[:, None] + (np.arange(4)[None, :] + 0.5) / 4)  # 4 points per step
-        w = body_disturbance(phi, th, np.array([signal(t) for t in quad.ravel()])).reshape(n, 4, 3).mean(axis=1)
+        self.w = w = body_disturbance(phi, th, np.array([signal(t) for t in quad.ravel()])).reshape(n, 4, 3).mean(axis=1)
         c_int = np.concatenate([[0.0], np.cumsum(w[:, 0] * h)])
         cc_int = np.concatenate([[0.0], np.cumsum((c_int[:-1] + 0.5 * w[:, 0] * h) * h)])
         self.turn = SPIN * 0.5 * (cc_int[:-1] + cc_int[1:])  # u's turn from w1 at the step midpoints
@@ -129,10 +166,13 @@ class Window:
         self.cost[-1] = 1.0
         self.bounds = [(None, None)] * (nv - 1) + [(0.0, None)]
 
-    def excess(self, b0, c0, authority, start=None, dither=False):
+    def excess(self, b0, c0, authority, start=None, dither=False, steering=True, push=None):
         """Smallest excess over the band with u aimed at b0 at t0 [rad]; inf if the LP fails.
         `start` = (e, e') fixes the state at t0 (default: free). With `dither` the across-u
-        authority is bought with band (module docstring) and `authority` is not used."""
+        authority is bought with band (module docstring) and `authority` is not used; `push` =
+        (per swing, per roll) replaces PUSH_PER_SWING, PUSH_PER_ROLL (to compare models).
+        `steering`: u turned by a roll offset in band (module docstring)."""
+        per_swing, per_roll = push if push is not None else (PUSH_PER_SWING, PUSH_PER_ROLL)
         n, nv = self.n, self.nv
         extra = 2 * n if dither else 0  # the dither's swings s_k (tilt along u) and b_k (roll), per step
         bounds = list(self.bounds) + [(0.0, mc.TOL)] * extra
@@ -144,19 +184,24 @@ class Window:
         beta = b0 + c0 * self.mid + self.turn
         ny, nz = -np.sin(beta), np.cos(beta)  # across u
         r = np.arange(n)
-        cols = np.concatenate([self.acc_y, self.acc_z] * 2)
-        rows = np.concatenate([r, r, r + n, r + n])
-        vals = np.concatenate([ny, nz, -ny, -nz])
+        # the static steering: a roll offset e_x turns u by STEER e_x, which turns the push that
+        # cancels w along u, -(u . w) u, by as much: across u it adds STEER e_x (u . w), e_x at the
+        # step's midpoint (the mean of its two nodes)
+        steer = 0.5 * STEER * (np.cos(beta) * self.w[:, 1] + np.sin(beta) * self.w[:, 2]) * steering
+        ex0, ex1 = 3 * r, 3 * (r + 1)
+        cols = np.concatenate([self.acc_y, self.acc_z, ex0, ex1] * 2)
+        rows = np.concatenate([r] * 4 + [r + n] * 4)
+        vals = np.concatenate([ny, nz, steer, steer, -ny, -nz, -steer, -steer])
         a_band, a_eq = self.a_band, self.a_eq
         n_across = 2 * n
-        if dither:  # |across . a_k| <= PUSH_PER_SWING s_k: the rows above, right-hand side 0
+        if dither:  # |across . a_k| <= per_swing s_k: the rows above, right-hand side 0
             cols = np.concatenate([cols, nv + r, nv + r])
             rows = np.concatenate([rows, r, r + n])
-            vals = np.concatenate([vals, np.full(2 * n, -PUSH_PER_SWING)])
-            # and <= PUSH_PER_ROLL b_k: the same rows again
-            cols = np.concatenate([cols, cols[:4 * n], nv + n + r, nv + n + r])
-            rows = np.concatenate([rows, rows[:4 * n] + 2 * n, r + 2 * n, r + 3 * n])
-            vals = np.concatenate([vals, vals[:4 * n], np.full(2 * n, -PUSH_PER_ROLL)])
+            vals = np.concatenate([vals, np.full(2 * n, -per_swing)])
+            # and <= per_roll b_k: the same rows again
+            cols = np.concatenate([cols, cols[:8 * n], nv + n + r, nv + n + r])
+            rows = np.concatenate([rows, rows[:8 * n] + 2 * n, r + 2 * n, r + 3 * n])
+            vals = np.concatenate([vals, vals[:8 * n], np.full(2 * n, -per_roll)])
             n_across = 4 * n
             a_band = hstack([a_band, self.swings_in_band(beta)]).tocsr()
             a_eq = hstack([a_eq, csr_matrix((a_eq.shape[0], 2 * n))]).tocsr()
@@ -180,21 +225,29 @@ class Window:
 
 
 def judge(case, t0, h, authority, scale, end=END, dither=False):
-    """(smallest excess over all aims, share of the AIMS aims that hold) for one case and window
-    [t0, end]; `dither`: the across-u authority bought with band instead of `authority`."""
+    """(smallest excess over all aims and c0, share of the AIMS aims that hold at the first c0
+    that holds, or at the nominal c0) for one case and window [t0, end]; `dither`: the across-u
+    authority bought with band instead of `authority`. c0 runs over `c0_candidates`, nominal first,
+    until one holds."""
     win = Window(case, t0, h, scale, end)
-    c0 = momentum_at(case, t0, scale)
     aims = np.arange(AIMS) * math.pi / AIMS
-    excess = np.array([win.excess(b, c0, authority, dither=dither) for b in aims])
-    best = float(excess.min())
-    if best > FEASIBLE:  # refine around the best grid aim before calling the case out of reach
-        b = aims[int(excess.argmin())]
-        # a programme the solver gives up on counts as 1 rad over, so the search never meets inf - inf
-        r = minimize_scalar(lambda x: min(win.excess(x, c0, authority, dither=dither), 1.0),
-                            bracket=(b - math.pi / AIMS, b, b + math.pi / AIMS),
-                            options=dict(maxiter=40))
-        best = min(best, float(r.fun))
-    return best, float(np.mean(excess <= FEASIBLE))
+    best, share = math.inf, 0.0
+    for k, c0 in enumerate(c0_candidates(case, t0, scale)):
+        excess = np.array([win.excess(b, c0, authority, dither=dither) for b in aims])
+        here = float(excess.min())
+        if here > FEASIBLE:  # refine around the best grid aim before calling this c0 out of reach
+            b = aims[int(excess.argmin())]
+            # a programme the solver gives up on counts as 1 rad over, so the search never meets inf - inf
+            r = minimize_scalar(lambda x: min(win.excess(x, c0, authority, dither=dither), 1.0),
+                                bracket=(b - math.pi / AIMS, b, b + math.pi / AIMS),
+                                options=dict(maxiter=40))
+            here = min(here, float(r.fun))
+        if k == 0 or here <= FEASIBLE:
+            share = float(np.mean(excess <= FEASIBLE))
+        best = min(best, here)
+        if best <= FEASIBLE:
+            break
+    return best, share
 
 
 def _job(args):
@@ -270,7 +323,7 @@ def main(argv=None):
     ap.add_argument("--starts", default="8,6,4,2", help="window starts t0 [s], comma-separated")
     ap.add_argument("--end", type=float, default=END,
                     help=f"end of every window [s] (default {END:g}, the Monte Carlo's run; later: a hold that must last)")
-    ap.add_argument("--authority", type=float, default=0.021,
+    ap.add_argument("--authority", type=float, default=round(LAW2_DITHER, 4),
                     help="bound on the acceleration across u [rad/s2] (default: law 2's dither at its default cap)")
     ap.add_argument("--dither", action="store_true",
                     help="buy the authority across u with band, as a roll/push dither does, instead of --authority")
