@@ -76,6 +76,16 @@ def _materialize(data, suffix):
     return str(path)
 
 
+def wilson(successes, n, z=1.96):
+    """The 95 % Wilson score interval of a binomial share [0, 1] (z = 1.96)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    mid = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, mid - half), min(1.0, mid + half))
+
+
 def settling_time(t, err, tol):
     """First time after which every |err| stays within tol; inf if never."""
     bad = np.any(np.abs(err) > tol, axis=1)
@@ -398,6 +408,8 @@ def write_outputs(a, results, wall):
                      + ", ".join(f"`{k} = {v:g}`" for k, v in settings.items()) + ".") if settings else ""
     if uniform:
         verdict += "; amplitudes within the bounds, the default samples them at the bounds"
+    lo, hi = wilson(int(ok.sum()), len(ok))
+    interval = f"95 % interval {100 * lo:.1f}-{100 * hi:.1f} %"
     md = f"""# Monte Carlo robustness study, law {a.law}
 
 {len(results)} runs (seed {a.seed}), {a.step * 1e3:g} ms communication step, {a.stop_time:g} s each, torque limits
@@ -406,7 +418,7 @@ bounds{" (each amplitude a uniform fraction of that)" if uniform else ""}; wall 
 
 | criterion (issue 5 (c)) | measured |
 |---|---|
-| settled (all angles within {TOL} rad, phi and psi modulo 2 pi) by {DEADLINE:g} s in >= 95 % of runs | **{100 * ok.mean():.1f} %** ({verdict}) |
+| settled (all angles within {TOL} rad, phi and psi modulo 2 pi) by {DEADLINE:g} s in >= 95 % of runs | **{100 * ok.mean():.1f} %**, {interval} ({verdict}) |
 | settled within 2 % of each step by {DEADLINE:g} s | {100 * np.mean(settle2 <= DEADLINE):.1f} % |
 | runs with NaN or a refused step | {nan} ({errors} refused by an FMU) |
 | settling time median / p90 / p95 | {pct(50)} / {pct(90)} / {pct(95)} |
@@ -427,7 +439,8 @@ inertias), law 2's k4 by up to +-{100 * a.k4_error:g} %; disturbances d_i(t) = s
 Raw results: `montecarlo.csv` (one row per run, the sampled case first).
 """
     (a.out / "montecarlo.md").write_text(md)
-    print(f"montecarlo: {100 * ok.mean():.1f} % settled by {DEADLINE:g} s; wrote {a.out / 'montecarlo.md'}")
+    print(f"montecarlo: {100 * ok.mean():.1f} % settled by {DEADLINE:g} s ({interval}, {len(ok)} runs); "
+          f"wrote {a.out / 'montecarlo.md'}")
 
 
 if __name__ == "__main__":

@@ -208,3 +208,10 @@ def test_controller_parameters_are_checked_before_the_cluster_and_reach_every_ru
     runs = [montecarlo.run_case(case, pb, cb, 1, 5.0, 10.0, 0.3, 1e-3, settings=s)
             for s in (None, {"boundary_layer": 5.0})]
     assert runs[1]["chatter_tau2"] < runs[0]["chatter_tau2"], runs
+
+
+def test_the_success_share_comes_with_its_95_percent_interval():
+    lo, hi = montecarlo.wilson(635, 1000)
+    assert lo == pytest.approx(0.6047, abs=1e-4) and hi == pytest.approx(0.6643, abs=1e-4)
+    assert montecarlo.wilson(1000, 1000)[1] == 1.0 and montecarlo.wilson(1000, 1000)[0] > 0.996
+    assert montecarlo.wilson(0, 0) == (0.0, 1.0)
