@@ -105,6 +105,9 @@ pub struct Params {
     /// (L23) The largest forced swing [rad] across u of one identified disturbance component
     /// that HOLD follows instead of fighting; 0: none.
     pub swing_gate: f64,
+    /// (L24) Share of the identified components HOLD fights (those above swing_gate) fed forward
+    /// across u into the dither's demand: 1 = all, 0 = feedback only.
+    pub hold_ff: f64,
     /// The longest communication step [s] the gains are made for (L19); above it they are
     /// stretched in time by h_design / h.
     pub h_design: f64,
@@ -149,15 +152,19 @@ impl Default for Params {
             hold_chi_out: 0.015,
             hold_kp_roll: 900.0,
             hold_kd_roll: 60.0,
-            hold_kp_across: 4.0,
-            hold_kd_across: 4.0,
+            // (L17) in rad/s2 of real push across u: before issue 22 the dither was sized with
+            // 1 + kappa = -0.70 instead of kappa = -1.70 (L18), so these gains and the dither's
+            // thresholds were 0.70/1.70 of what they did; the factor keeps the loop as it was
+            hold_kp_across: 4.0 * 17.0 / 7.0,
+            hold_kd_across: 4.0 * 17.0 / 7.0,
             dither_roll: 0.006,
             dither_w: 45.0,
             dither_acc: 10.0,
             dither_gate: 0.3,
-            dither_on: 0.012,
-            dither_off: 0.002,
+            dither_on: 0.012 * 17.0 / 7.0,
+            dither_off: 0.002 * 17.0 / 7.0,
             swing_gate: 0.015,
+            hold_ff: 1.0,
             h_design: 0.01,
         }
     }
@@ -298,11 +305,12 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
 /// rate, of every identified component small enough to be followed: a component
 /// d_i = a sin(w t) + b cos(w t) moves the body rates along m_i = eq. (31)'s map of e_i, so the tilt
 /// across v swings by (v . m_i) d_i / w^2 with rate (v . m_i) d_i' / w^2 (up to the signs of the
-/// tilt vector, eps' ~ -w_yz). A component whose swing would exceed `gate` is left to the
-/// feedback (following it would leave the band).
-fn forced_swing(seen: Option<&Prediction>, x: &Measurement, (s0, c0): (f64, f64), gate: f64) -> (f64, f64) {
-    let (mut xf, mut vf) = (0.0, 0.0);
-    let Some(pd) = seen else { return (xf, vf) };
+/// tilt vector, eps' ~ -w_yz). A component whose swing would exceed `gate` is fought instead:
+/// (L24) its acceleration across v now, (v . m_i) d_i, is the third result, for the dither to
+/// cancel.
+fn forced_swing(seen: Option<&Prediction>, x: &Measurement, (s0, c0): (f64, f64), gate: f64) -> (f64, f64, f64) {
+    let (mut xf, mut vf, mut ff) = (0.0, 0.0, 0.0);
+    let Some(pd) = seen else { return (xf, vf, ff) };
     for (i, d) in pd.d.iter().enumerate() {
         if d.omega.is_nan() || d.omega <= 0.0 {
             continue;
@@ -312,13 +320,15 @@ fn forced_swing(seen: Option<&Prediction>, x: &Measurement, (s0, c0): (f64, f64)
         let m = disturbance_rates(x.phi, x.theta, &e);
         let proj = -s0 * m[1] + c0 * m[2];
         let w2 = d.omega * d.omega;
+        let (sn, cs) = (d.omega * pd.time).sin_cos();
         if (d.a * d.a + d.b * d.b).sqrt() * proj.abs() / w2 < gate {
-            let (sn, cs) = (d.omega * pd.time).sin_cos();
             xf += proj * (d.a * sn + d.b * cs) / w2;
             vf += proj * (d.a * cs - d.b * sn) / d.omega;
+        } else {
+            ff += proj * (d.a * sn + d.b * cs);
         }
     }
-    (xf, vf)
+    (xf, vf, ff)
 }
 
 /// [`step`] with the parameters for this h.
@@ -515,18 +525,22 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // The demand across v is slow against the dither. (L23) It holds the tilt across v on
             // the identified disturbance's forced swing, not on zero: one push fewer.
             let (s0, c0) = (al + kap1 * chi).sin_cos();
-            let (xf, vf) = forced_swing(seen, x, (s0, c0), pr.swing_gate);
+            let (xf, vf, ff) = forced_swing(seen, x, (s0, c0), pr.swing_gate);
             let (p_perp, d_perp) = (pr.hold_kp_across * (-ey * s0 + ez * c0 - xf), pr.hold_kd_across * (-q * s0 + r * c0 + vf));
-            let a_perp = p_perp - d_perp;
-            // (L18) in-phase dither: the roll follows chi_d = b sin(phase), which turns u by
-            // (1 + kappa)-fold, |1 + kappa| b = 0.70 b (F2); tau2 adds A sin(phase) along u, whose mean
-            // push across u is A 0.70 b / 2. A = 2 a_perp / (0.70 b_max), capped at dither_acc; the
+            // (L24) the fought components' push across v is cancelled, not left to the PD: eps_v''
+            // = -(push across v) - (v . w), so the push asked for is the PD minus ff
+            let a_perp = p_perp - d_perp - pr.hold_ff * ff;
+            // (L18) in-phase dither: the roll follows chi_d = b sin(phase); tau2 adds A sin(phase)
+            // along u. The roll turns u by (1 + kappa) chi_d (F2), and the roll acceleration about
+            // the axis the along-u swing has tilted pushes across u too: the mean push across u is
+            // kappa <chi_d A sin> = |kappa| A b / 2 = 1.70 A b / 2 (docs/law2.md, (F5); checked
+            // against eq. (28) in tests/python/test_hold_bound.py). A = 2 a_perp / (|kappa| b_max), capped at dither_acc; the
             // dither starts when |a_perp| exceeds dither_on and stops when both its terms, the tilt
             // across u and its rate, are below dither_off (so a small residual is left alone and a
             // started correction is finished, not stopped where the two cancel on the way); b ramps
             // up with |A| to b_max: dither_roll, or less where 70 % of the roll budget (L8) cannot swing it.
             let b_max = pr.dither_roll.min(0.7 * a_rl / (pr.dither_w * pr.dither_w));
-            let turn = kap1.abs() * b_max;
+            let turn = (kap1 - 1.0).abs() * b_max; // |kappa| b_max
             let ramp = pr.dither_gate * pr.dither_acc;
             if a_perp.abs() > pr.dither_on {
                 n.dither = 1;

@@ -80,15 +80,18 @@ class Params:
         self.hold_chi_out = 0.015  # rad: ... or this roll error
         self.hold_kp_roll = 900.0  # 1/s^2: roll tracking
         self.hold_kd_roll = 60.0   # 1/s
-        self.hold_kp_across = 4.0  # 1/s^2: across-u demand, slow against the dither
-        self.hold_kd_across = 4.0  # 1/s
+        # 1/s^2, 1/s: across-u demand in rad/s2 of real push, slow against the dither (before issue 22
+        # the dither was sized with 1 + kappa instead of kappa: 17/7 keeps the loop as it was)
+        self.hold_kp_across = 4.0 * 17.0 / 7.0
+        self.hold_kd_across = 4.0 * 17.0 / 7.0
         self.dither_roll = 0.006   # rad: dither roll amplitude
         self.dither_w = 45.0       # rad/s: dither angular frequency
         self.dither_acc = 10.0     # rad/s^2: largest dither part of k2 tau2
         self.dither_gate = 0.3     # share of dither_acc above which the roll amplitude is full
-        self.dither_on = 0.012     # rad/s^2: the dither starts above this across-u demand
-        self.dither_off = 0.002    # rad/s^2: ... and stops below this one
+        self.dither_on = 0.012 * 17.0 / 7.0   # rad/s^2: the dither starts above this across-u demand
+        self.dither_off = 0.002 * 17.0 / 7.0  # rad/s^2: ... and stops below this one
         self.swing_gate = 0.015    # rad: (L23) largest identified forced swing HOLD follows; 0 = none
+        self.hold_ff = 1.0         # (L24) share of the fought components fed forward across u
         self.h_design = 0.01       # s: longest step the gains are made for (L19)
         for k, v in kw.items():
             if not hasattr(self, k):
@@ -328,10 +331,10 @@ class Identifier:
 
 def forced_swing(seen, inp, s0, c0, gate):
     """(L23) the identified forced swing across v = (-s0, c0) and its rate, components above
-    `gate` left out."""
-    xf = 0.0; vf = 0.0
+    `gate` left out; (L24) their acceleration across v now, the third result."""
+    xf = 0.0; vf = 0.0; ff = 0.0
     if seen is None:
-        return xf, vf
+        return xf, vf, ff
     time, comps = seen
     for i, (a, b, om) in enumerate(comps):
         if not om > 0.0:
@@ -340,11 +343,13 @@ def forced_swing(seen, inp, s0, c0, gate):
         m = disturbance_rates(inp["phi"], inp["theta"], e)
         proj = -s0 * m[1] + c0 * m[2]
         w2 = om * om
+        sn = math.sin(om * time); cs = math.cos(om * time)
         if math.sqrt(a * a + b * b) * abs(proj) / w2 < gate:
-            sn = math.sin(om * time); cs = math.cos(om * time)
             xf += proj * (a * sn + b * cs) / w2
             vf += proj * (a * cs - b * sn) / om
-    return xf, vf
+        else:
+            ff += proj * (a * sn + b * cs)
+    return xf, vf, ff
 
 
 def step(P, st, inp, h, seen=None):
@@ -547,14 +552,16 @@ def step(P, st, inp, h, seen=None):
         e_a = ah - n.alpha_d
         s0 = math.sin(al + kap1 * chi); c0 = math.cos(al + kap1 * chi)
         # (L23) the tilt across v is held on the identified disturbance's forced swing
-        xf, vf = forced_swing(seen, inp, s0, c0, P.swing_gate)
+        xf, vf, ff = forced_swing(seen, inp, s0, c0, P.swing_gate)
         p_perp = P.hold_kp_across * (-ey * s0 + ez * c0 - xf)
         d_perp = P.hold_kd_across * (-q * s0 + r * c0 + vf)
-        a_perp = p_perp - d_perp
-        # (L18) in-phase dither: roll chi_d = b sin(phase) turns u by 0.70 b sin(phase) (F2);
-        # tau2 adds A sin(phase): mean push across u A 0.70 b / 2
+        a_perp = p_perp - d_perp - P.hold_ff * ff  # (L24) the fought components cancelled
+
+        # (L18) in-phase dither: roll chi_d = b sin(phase), tau2 adds A sin(phase) along u: mean
+        # push across u |kappa| A b / 2 (u turned by (1 + kappa) chi_d, and the roll about the axis
+        # the along-u swing tilted)
         b_max = min(P.dither_roll, 0.7 * A_r / (P.dither_w * P.dither_w))  # within the roll budget
-        turn = abs(kap1) * b_max
+        turn = abs(kap1 - 1.0) * b_max  # |kappa| b_max
         ramp = P.dither_gate * P.dither_acc
         if abs(a_perp) > P.dither_on:       # hysteresis: start above dither_on, stop when the tilt
             n.dither = 1                    # across u and its rate are both below dither_off
