@@ -168,9 +168,13 @@ fn above_ten_ms_the_stretched_gains_still_reach_the_target_smoothly() {
 /// along body y, d3 pushing mostly along body z at phi = theta = 0): the largest angle error over
 /// the last 2 s of `t_end`, with the identifier (L20)-(L23) when `gate` > 0.
 fn swing_run(gate: f64, d3: f64, f: f64, h: f64, t_end: f64) -> (f64, usize) {
+    swing_run_with(Params { swing_gate: gate, ..params() }, d3, f, h, t_end)
+}
+
+fn swing_run_with(pr: Params, d3: f64, f: f64, h: f64, t_end: f64) -> (f64, usize) {
     use spherical_hsmc::identifier::{Config, Identifier};
     let k = gains();
-    let pr = Params { swing_gate: gate, ..params() };
+    let gate = pr.swing_gate;
     let cfg = Config::default();
     let mut id = Identifier::new(&cfg);
     let mut x = State::new([0.0; 3], [0.0; 3], 0.0, 0.0);
@@ -244,4 +248,20 @@ fn a_closed_gate_is_law_2_without_the_identifier() {
     sc.controller[cv::law2_swing_gate] = 0.015;
     let open = sc.run().expect("closed loop");
     assert!(open.iter().zip(&got).any(|(a, b)| a.u.tau2 != b.u.tau2));
+}
+
+/// (L24) A slow disturbance across u whose swing is too large to follow (d3 = 0.05 rad/s2 at
+/// 0.25 Hz: 20 mrad, above the 15 mrad gate) is fought; fed forward from the identifier, the dither
+/// cancels it instead of leaving it to the across-u PD, and the error over the last 2 s of 10 s is
+/// smaller: measured 15.0 against 20.1 mrad at 1 ms (the run without leaves the band), 6.9 against
+/// 7.1 mrad at 10 ms.
+#[test]
+fn the_hold_feeds_an_identified_push_it_fights_forward() {
+    for (h, gain) in [(1e-3, 0.8), (1e-2, 1.0)] {
+        let (fed, left) = swing_run_with(params(), 0.05, 0.25, h, 10.0);
+        let (pd_only, _) = swing_run_with(Params { hold_ff: 0.0, ..params() }, 0.05, 0.25, h, 10.0);
+        eprintln!("h = {h}: fed forward {fed:.4} rad, feedback only {pd_only:.4} rad");
+        assert_eq!(left, 0, "h = {h}: left HOLD");
+        assert!(fed < gain * pd_only, "h = {h}: {fed} fed forward, {pd_only} without");
+    }
 }

@@ -1,0 +1,54 @@
+"""Issue 22's targets for law 2 through the FMUs, as a benchmark: it prints each figure with its
+95 % interval and whether the target is met, and writes target/study/targets.md. It asserts what
+must hold whatever the figures (no NaN, no refused step, the torque limits), and that the figure
+is not significantly below the one measured when the law last changed (docs/law2.md, section 6):
+the upper end of its 95 % interval must reach the lower end of that measurement's. The targets
+themselves are printed, not asserted (not all are met).
+
+HSMC_TARGET_RUNS sets the runs per figure (default 1000, as the issue asks: about 2.5 minutes
+each at 1 ms on 2 idle cores)."""
+import csv
+import os
+import sys
+
+import pytest
+
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "study"))
+import montecarlo  # noqa: E402
+
+RUNS = int(os.environ.get("HSMC_TARGET_RUNS", "1000"))
+# (name, scale, band [Hz], step [s], target, floor): floor = the lower end of the 95 % interval of
+# the figure measured with 1000 runs (docs/law2.md, section 6, 2026-12-16)
+FIGURES = [
+    ("(A) the paper's bounds, every f_i in 0.4-2 Hz, 1 ms", 1.0, (0.4, 2.0), 1e-3, 0.95, 0.828),
+    ("(A) at 10 ms", 1.0, (0.4, 2.0), 1e-2, 0.95, 0.70),
+    ("(B) 0.3 x the bounds, 0.1-2 Hz, 1 ms", 0.3, (0.1, 2.0), 1e-3, 0.95, 0.908),
+    ("(B) at 10 ms", 0.3, (0.1, 2.0), 1e-2, 0.95, 0.80),
+    ("(C) the paper's bounds, 0.1-2 Hz, 1 ms", 1.0, (0.1, 2.0), 1e-3, 0.85, 0.606),
+]
+
+
+@pytest.mark.parametrize("name,scale,band,step,target,floor", FIGURES, ids=[f[0] for f in FIGURES])
+def test_issue_22_targets(fmu_dir, tmp_path, name, scale, band, step, target, floor):
+    out = tmp_path / "mc"
+    montecarlo.main(["--fmu-dir", str(fmu_dir), "--out", str(out), "--runs", str(RUNS), "--step", str(step),
+                     "--disturbance-scale", str(scale), "--freq-min", str(band[0]), "--freq-max", str(band[1])])
+    rows = list(csv.DictReader(open(out / "montecarlo.csv")))
+    assert len(rows) == RUNS
+    settled = sum(float(r["settle"]) <= montecarlo.DEADLINE for r in rows)
+    lo, hi = montecarlo.wilson(settled, RUNS)
+    share = settled / RUNS
+    line = (f"{name}: {100 * share:.1f} % settled by {montecarlo.DEADLINE:g} s, 95 % interval {100 * lo:.1f}-"
+            f"{100 * hi:.1f} % ({RUNS} runs); target {100 * target:g} %: {'met' if lo >= target else 'NOT met'}")
+    print("\n" + line)
+    report = ROOT / "target" / "study" / "targets.md"
+    report.parent.mkdir(parents=True, exist_ok=True)
+    with open(report, "a") as f:
+        f.write(line + "\n")
+    assert all(r["error"] == "" for r in rows), [r["error"] for r in rows if r["error"]][:3]
+    assert all(float(r["finite"]) == 1.0 for r in rows)
+    assert max(float(r["peak_tau1"]) for r in rows) <= montecarlo.TAU1_MAX + 1e-9
+    assert max(float(r["peak_tau2"]) for r in rows) <= montecarlo.TAU2_MAX + 1e-9
+    assert hi >= floor, f"{line}: significantly below the {100 * floor:.1f} % measured before"
