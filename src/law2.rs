@@ -106,7 +106,8 @@ pub struct Params {
     /// that HOLD follows instead of fighting; 0: none.
     pub swing_gate: f64,
     /// (L24) Share of the identified components HOLD fights (those above swing_gate) fed forward
-    /// across u into the dither's demand: 1 = all, 0 = feedback only.
+    /// across u into the dither's demand: 1 = all, 0 = feedback only, the default (fed forward,
+    /// the identifier's fits of the k1, k2 errors cost undisturbed runs; docs/law2.md, (L24)).
     pub hold_ff: f64,
     /// The longest communication step [s] the gains are made for (L19); above it they are
     /// stretched in time by h_design / h.
@@ -164,7 +165,7 @@ impl Default for Params {
             dither_on: 0.012 * 17.0 / 7.0,
             dither_off: 0.002 * 17.0 / 7.0,
             swing_gate: 0.015,
-            hold_ff: 1.0,
+            hold_ff: 0.0,
             h_design: 0.01,
         }
     }

@@ -258,7 +258,7 @@ fn a_closed_gate_is_law_2_without_the_identifier() {
 #[test]
 fn the_hold_feeds_an_identified_push_it_fights_forward() {
     for (h, gain) in [(1e-3, 0.8), (1e-2, 1.0)] {
-        let (fed, left) = swing_run_with(params(), 0.05, 0.25, h, 10.0);
+        let (fed, left) = swing_run_with(Params { hold_ff: 1.0, ..params() }, 0.05, 0.25, h, 10.0);
         let (pd_only, _) = swing_run_with(Params { hold_ff: 0.0, ..params() }, 0.05, 0.25, h, 10.0);
         eprintln!("h = {h}: fed forward {fed:.4} rad, feedback only {pd_only:.4} rad");
         assert_eq!(left, 0, "h = {h}: left HOLD");

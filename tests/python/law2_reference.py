@@ -91,7 +91,7 @@ class Params:
         self.dither_on = 0.012 * 17.0 / 7.0   # rad/s^2: the dither starts above this across-u demand
         self.dither_off = 0.002 * 17.0 / 7.0  # rad/s^2: ... and stops below this one
         self.swing_gate = 0.015    # rad: (L23) largest identified forced swing HOLD follows; 0 = none
-        self.hold_ff = 1.0         # (L24) share of the fought components fed forward across u
+        self.hold_ff = 0.0         # (L24) share of the fought components fed forward across u (off: docs/law2.md)
         self.h_design = 0.01       # s: longest step the gains are made for (L19)
         for k, v in kw.items():
             if not hasattr(self, k):
