@@ -19,6 +19,8 @@ sys.path.insert(0, str(ROOT / "study"))
 import montecarlo  # noqa: E402
 
 RUNS = int(os.environ.get("HSMC_TARGET_RUNS", "1000"))
+REPORT = ROOT / "target" / "study" / "targets.md"
+REPORT.unlink(missing_ok=True)  # one report per session: the figures of this run only
 # (name, scale, band [Hz], step [s], target, floor): floor = the lower end of the 95 % interval of
 # the figure measured with 1000 runs (docs/law2.md, section 6, 2026-12-16)
 FIGURES = [
@@ -41,11 +43,12 @@ def test_issue_22_targets(fmu_dir, tmp_path, name, scale, band, step, target, fl
     lo, hi = montecarlo.wilson(settled, RUNS)
     share = settled / RUNS
     line = (f"{name}: {100 * share:.1f} % settled by {montecarlo.DEADLINE:g} s, 95 % interval {100 * lo:.1f}-"
-            f"{100 * hi:.1f} % ({RUNS} runs); target {100 * target:g} %: {'met' if lo >= target else 'NOT met'}")
+            f"{100 * hi:.1f} % ({RUNS} runs); target {100 * target:g} %: "
+            + ("met (the whole interval above it)" if lo >= target else "met by the share, not by its whole interval"
+               if share >= target else "NOT met"))
     print("\n" + line)
-    report = ROOT / "target" / "study" / "targets.md"
-    report.parent.mkdir(parents=True, exist_ok=True)
-    with open(report, "a") as f:
+    REPORT.parent.mkdir(parents=True, exist_ok=True)
+    with open(REPORT, "a") as f:
         f.write(line + "\n")
     assert all(r["error"] == "" for r in rows), [r["error"] for r in rows if r["error"]][:3]
     assert all(float(r["finite"]) == 1.0 for r in rows)
