@@ -24,11 +24,11 @@ REPORT.unlink(missing_ok=True)  # one report per session: the figures of this ru
 # (name, scale, band [Hz], step [s], target, floor): floor = the lower end of the 95 % interval of
 # the figure measured with 1000 runs (docs/law2.md, section 6, 2026-12-16)
 FIGURES = [
-    ("(A) the paper's bounds, every f_i in 0.4-2 Hz, 1 ms", 1.0, (0.4, 2.0), 1e-3, 0.95, 0.828),
-    ("(A) at 10 ms", 1.0, (0.4, 2.0), 1e-2, 0.95, 0.70),
-    ("(B) 0.3 x the bounds, 0.1-2 Hz, 1 ms", 0.3, (0.1, 2.0), 1e-3, 0.95, 0.908),
-    ("(B) at 10 ms", 0.3, (0.1, 2.0), 1e-2, 0.95, 0.80),
-    ("(C) the paper's bounds, 0.1-2 Hz, 1 ms", 1.0, (0.1, 2.0), 1e-3, 0.85, 0.606),
+    ("(A) the paper's bounds, every f_i in 0.4-2 Hz, 1 ms", 1.0, (0.4, 2.0), 1e-3, 0.95, 0.832),
+    ("(A) at 10 ms", 1.0, (0.4, 2.0), 1e-2, 0.95, 0.804),
+    ("(B) 0.3 x the bounds, 0.1-2 Hz, 1 ms", 0.3, (0.1, 2.0), 1e-3, 0.95, 0.907),
+    ("(B) at 10 ms", 0.3, (0.1, 2.0), 1e-2, 0.95, 0.917),
+    ("(C) the paper's bounds, 0.1-2 Hz, 1 ms", 1.0, (0.1, 2.0), 1e-3, 0.85, 0.604),
 ]
 
 
