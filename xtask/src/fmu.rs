@@ -3,7 +3,8 @@
 //! crate::fmi3). One library per platform serves both: it exports the FMI 2.0 and the FMI 3.0
 //! functions; the archives differ in their modelDescription.xml and binary folder names.
 
-use crate::{cargo, root, run, target_dir};
+use crate::cross::{self, Build};
+use crate::{root, run, target_dir};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use zip::write::SimpleFileOptions;
@@ -72,24 +73,70 @@ fn pack(path: &Path, fmi: Fmi, model: &str, md: &str, html: &str, binaries: &[Bi
     write_zip(path, &entries)
 }
 
-/// Builds both cdylibs in release mode and writes target/fmu/<Model>.fmu. Returns target/fmu.
-pub fn dist() -> Result<PathBuf, String> {
-    let mut build = cargo();
-    build.args(["build", "--release"]);
-    for (_, package, _) in MODELS {
-        build.args(["-p", package]);
+/// One platform the FMUs carry binaries for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Target {
+    /// The Rust target triple.
+    pub triple: &'static str,
+    /// Its OS and architecture as std::env::consts names them ([`binary_folder`] maps them).
+    pub os: &'static str,
+    pub arch: &'static str,
+    /// How it is built (xtask/src/cross.rs).
+    pub build: Build,
+}
+
+pub const LINUX64: Target = Target { triple: "x86_64-unknown-linux-gnu", os: "linux", arch: "x86_64", build: Build::Zig };
+pub const WIN64: Target = Target { triple: "x86_64-pc-windows-gnu", os: "windows", arch: "x86_64", build: Build::BuildStd };
+
+impl Target {
+    /// The FMI 2.0 platform folder (linux64, win64, ...), which `--platform` names.
+    pub fn fmi2(&self) -> &'static str {
+        binary_folder(Fmi::V2, self.os, self.arch).unwrap_or(self.triple)
     }
-    run(&mut build)?;
-    let (os, arch) = (std::env::consts::OS, std::env::consts::ARCH);
-    let (prefix, ext) = library_naming(os);
+}
+
+/// The platforms dist builds here: on x86_64 Linux both linux64 (against glibc 2.17) and win64
+/// (cross-built); elsewhere the machine's own platform with plain cargo.
+pub fn targets() -> Vec<Target> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => vec![LINUX64, WIN64],
+        (os, arch) => vec![Target { triple: "host", os, arch, build: Build::Host }],
+    }
+}
+
+/// Builds both cdylibs in release mode for every platform of [`targets`] and writes
+/// target/fmu/<Model>.fmu (FMI 2.0) and target/fmu/fmi3/<Model>.fmu with a binary per platform.
+/// Returns target/fmu.
+pub fn dist() -> Result<PathBuf, String> {
+    dist_for(&targets())
+}
+
+/// As [`dist`], for the given platforms only.
+pub fn dist_for(targets: &[Target]) -> Result<PathBuf, String> {
+    let builds: Vec<Build> = targets.iter().map(|t| t.build).collect();
+    crate::setup::ensure(&cross::needs(&builds))?;
+    let packages: Vec<&str> = MODELS.iter().map(|(_, package, _)| *package).collect();
+    let mut dirs = Vec::new();
+    for t in targets {
+        let (mut build, dir) = cross::command(t.build, t.triple, &packages)?;
+        let started = std::time::Instant::now();
+        run(&mut build)?;
+        eprintln!("xtask: {} ({}) built in {:.0} s", t.fmi2(), t.triple, started.elapsed().as_secs_f64());
+        dirs.push(dir);
+    }
     let out = target_dir().join("fmu");
     let out3 = out.join("fmi3");
     std::fs::create_dir_all(&out3).map_err(|e| e.to_string())?;
     for (model, _, lib) in MODELS {
-        let so = target_dir().join("release").join(format!("{prefix}{lib}.{ext}"));
         let xml_path = root().join("modelDescription").join(format!("{model}.xml"));
         let xml = std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
-        let binaries = [Binary { os, arch, bytes: std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))? }];
+        let mut binaries = Vec::new();
+        for (t, dir) in targets.iter().zip(&dirs) {
+            let (prefix, ext) = library_naming(t.os);
+            let so = dir.join(format!("{prefix}{lib}.{ext}"));
+            let bytes = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
+            binaries.push(Binary { os: t.os, arch: t.arch, bytes });
+        }
         let html = documentation(model, &xml)?;
         let xml3 = crate::fmi3::model_description(&xml).map_err(|e| format!("{}: FMI 3.0: {e}", xml_path.display()))?;
         for (fmi, dir, md) in [(Fmi::V2, &out, &xml), (Fmi::V3, &out3, &xml3)] {

@@ -9,6 +9,7 @@
 //! - `hold-bound`: what any law could hold at the end of those runs (study/hold_bound.py).
 
 mod bench;
+mod cross;
 mod fmi3;
 mod fmu;
 mod hold_bound;
@@ -32,8 +33,13 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Release build of both FMUs: target/fmu/SphericalRobot.fmu, target/fmu/HsmcController.fmu.
-    Dist,
+    /// Release build of both FMUs: target/fmu/SphericalRobot.fmu, target/fmu/HsmcController.fmu,
+    /// each with binaries/linux64 (glibc 2.17) and binaries/win64 when built on x86_64 Linux.
+    Dist {
+        /// Build only these FMI platform folders (e.g. --platform linux64); default: all.
+        #[arg(long = "platform")]
+        platforms: Vec<String>,
+    },
     /// Everything: cargo tests, dist, reference runs, pytest round trips through fmpy.
     Test {
         /// Extra arguments for pytest (e.g. -k closed_loop).
@@ -85,7 +91,7 @@ pub fn cargo() -> Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Cmd::Dist => fmu::dist().map(|_| ()),
+        Cmd::Dist { platforms } => dist(&platforms),
         Cmd::Test { pytest_args } => test(&pytest_args),
         Cmd::Study => study(),
         Cmd::Bench { bench_args } => bench::bench(&bench_args),
@@ -101,15 +107,39 @@ fn main() -> ExitCode {
     }
 }
 
+fn dist(platforms: &[String]) -> Result<(), String> {
+    let all = fmu::targets();
+    let chosen: Vec<fmu::Target> = all.iter().copied().filter(|t| platforms.is_empty() || platforms.iter().any(|p| p == t.fmi2())).collect();
+    if let Some(p) = platforms.iter().find(|p| !all.iter().any(|t| t.fmi2() == p.as_str())) {
+        let names: Vec<&str> = all.iter().map(|t| t.fmi2()).collect();
+        return Err(format!("no platform {p} here (this machine builds {})", names.join(", ")));
+    }
+    fmu::dist_for(&chosen).map(|_| ())
+}
+
 fn test(pytest_args: &[String]) -> Result<(), String> {
     // What the machine lacks first, before any long build; then the venv, which also brings
-    // libclang for the importer's bindings.
-    setup::ensure(&[&setup::C_COMPILER, &setup::PYTHON_VENV, &setup::VALGRIND])?;
+    // libclang for the importer's bindings. On x86_64 Linux the tests also run the win64 DLLs
+    // under wine, from a C master they cross-compile (tests/platforms.rs).
+    let targets = fmu::targets();
+    let builds: Vec<cross::Build> = targets.iter().map(|t| t.build).collect();
+    let mut needs = vec![&setup::C_COMPILER, &setup::PYTHON_VENV, &setup::VALGRIND];
+    needs.extend(cross::needs(&builds));
+    let windows = targets.contains(&fmu::WIN64);
+    if windows {
+        needs.push(&cross::WINE64);
+    }
+    setup::ensure(&needs)?;
     let py = python::venv()?;
     setup::write_cargo_env(&py)?;
     // The FMUs next: the Rust C-ABI tests load the packed FMUs from FMU_DIR.
-    let fmus = fmu::dist()?;
-    run(setup::dev_cargo(&py)?.args(["test", "--workspace", "--all-targets"]).env("FMU_DIR", &fmus))?;
+    let fmus = fmu::dist_for(&targets)?;
+    let mut tests = setup::dev_cargo(&py)?;
+    tests.args(["test", "--workspace", "--all-targets"]).env("FMU_DIR", &fmus);
+    if windows {
+        tests.env("WINEPREFIX", cross::wine_prefix()?).env("WINE", cross::WINE).env("WINEDEBUG", "-all").env("MINGW_CC", cross::MINGW_GCC);
+    }
+    run(&mut tests)?;
     memcheck::memcheck(&py, &fmus)?;
     let refs = reference::write_all(&target_dir().join("reference"))?;
     crosscheck(&py, &fmus)?;

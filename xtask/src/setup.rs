@@ -21,7 +21,7 @@ pub struct SystemNeed {
     pub present: fn() -> bool,
 }
 
-fn runs(program: &str, args: &[&str]) -> bool {
+pub fn runs(program: &str, args: &[&str]) -> bool {
     Command::new(program)
         .args(args)
         .stdin(Stdio::null())

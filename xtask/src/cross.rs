@@ -1,0 +1,172 @@
+//! The toolchains behind each platform of the FMUs (xtask/src/fmu.rs lists the platforms), set up
+//! by the commands themselves:
+//!
+//! - linux64 is linked by zig against glibc 2.17 (Rust's own minimum), so the library loads on
+//!   every distribution Rust runs on, not only on glibc 2.35 and later like a library linked
+//!   against this machine's glibc. zig comes from PyPI's `ziglang` wheel (into target/tools/zig),
+//!   cargo-zigbuild from crates.io (`cargo install --locked`, into target/tools/cargo-zigbuild);
+//!   both pinned here, no root needed.
+//! - win64 is cross-built for x86_64-pc-windows-gnu with Debian's `rustc-web` (a current rustc)
+//!   and `rust-web-src` (the std sources, where `-Z build-std` looks for them), linked by MinGW-w64
+//!   (`gcc-mingw-w64-x86-64`). std is built from source because no prebuilt Windows std for a
+//!   current rustc installs from Debian (`libstd-rust-dev-windows` is 1.63, too old for the
+//!   edition-2024 dependencies). Debian packages: installed as root, else one line saying how.
+//! - wine64 runs the win64 DLLs in the tests (a prefix under target/wine, headless).
+
+use crate::setup::SystemNeed;
+use crate::{cargo, run, target_dir};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+/// The zig release cargo-zigbuild links with (PyPI `ziglang`).
+const ZIGLANG: &str = "ziglang==0.15.2";
+/// cargo-zigbuild, installed from crates.io with its lock file.
+const CARGO_ZIGBUILD: (&str, &str) = ("cargo-zigbuild", "0.25.0");
+/// The oldest glibc the linux64 library is linked against (Rust's minimum for x86_64 Linux).
+pub const GLIBC: &str = "2.17";
+
+/// How a platform's libraries are built.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Build {
+    /// Plain `cargo build --release` for the machine's own platform.
+    Host,
+    /// cargo-zigbuild for a Linux target, against glibc [`GLIBC`].
+    Zig,
+    /// Debian's rustc-web with `-Z build-std`, linked by MinGW-w64.
+    BuildStd,
+}
+
+/// Debian's rustc (the `rustc-web` package) as `-Z build-std` needs it: new enough for the
+/// project, with the std sources beside it.
+const DEBIAN_RUSTC: &str = "/usr/bin/rustc";
+
+fn version_of(program: &str) -> Option<(u32, u32)> {
+    let out = Command::new(program).arg("--version").stderr(Stdio::null()).output().ok()?;
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let mut parts = text.split_whitespace().nth(1)?.split('.');
+    Some((parts.next()?.parse().ok()?, parts.next()?.parse().ok()?))
+}
+
+/// Debian's rustc-web and rust-web-src: rustc 1.85 or later (edition 2024) at /usr/bin/rustc,
+/// and the std sources under its sysroot.
+pub const RUSTC_WEB: SystemNeed = SystemNeed {
+    what: "Debian's current rustc with the std sources (the win64 cross build uses -Z build-std)",
+    debian: &["rustc-web", "rust-web-src"],
+    present: || {
+        version_of(DEBIAN_RUSTC).is_some_and(|v| v >= (1, 85))
+            && Path::new("/usr/lib/rustlib/src/rust/library/std/Cargo.toml").exists()
+    },
+};
+
+/// The MinGW-w64 linker for x86_64-pc-windows-gnu.
+pub const MINGW: SystemNeed = SystemNeed {
+    what: "the MinGW-w64 cross linker x86_64-w64-mingw32-gcc (win64 binaries)",
+    debian: &["gcc-mingw-w64-x86-64"],
+    present: || crate::setup::runs(MINGW_GCC, &["--version"]),
+};
+
+pub const MINGW_GCC: &str = "x86_64-w64-mingw32-gcc";
+
+/// wine64, which runs the win64 DLLs under the tests.
+pub const WINE64: SystemNeed = SystemNeed {
+    what: "wine64 (the tests run the win64 DLLs under it)",
+    debian: &["wine64"],
+    present: || crate::setup::runs(WINE, &["--version"]),
+};
+
+pub const WINE: &str = "/usr/lib/wine/wine64";
+
+/// The system packages the builds in `builds` need.
+pub fn needs(builds: &[Build]) -> Vec<&'static SystemNeed> {
+    let mut needs = Vec::new();
+    if builds.contains(&Build::Zig) {
+        needs.push(&crate::setup::PYTHON_VENV);
+    }
+    if builds.contains(&Build::BuildStd) {
+        needs.extend([&RUSTC_WEB, &MINGW]);
+    }
+    needs
+}
+
+fn tools() -> PathBuf {
+    target_dir().join("tools")
+}
+
+/// The zig binary of the pinned `ziglang` wheel, installed into its own small venv on first use.
+fn zig() -> Result<PathBuf, String> {
+    let venv = tools().join("zig");
+    let python = venv.join("bin").join("python");
+    let stamp = venv.join("installed");
+    if !python.exists() || std::fs::read_to_string(&stamp).ok().as_deref() != Some(ZIGLANG) {
+        let base = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+        run(Command::new(&base).args(["-m", "venv", "--clear"]).arg(&venv))?;
+        run(Command::new(&python).args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check", ZIGLANG]))?;
+        std::fs::write(&stamp, ZIGLANG).map_err(|e| e.to_string())?;
+    }
+    let code = "import ziglang, os; print(os.path.join(os.path.dirname(ziglang.__file__), 'zig'))";
+    let out = Command::new(&python).args(["-c", code]).output().map_err(|e| e.to_string())?;
+    let zig = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    if !zig.is_file() {
+        return Err(format!("the ziglang wheel in {} has no zig binary", venv.display()));
+    }
+    Ok(zig)
+}
+
+/// target/tools/cargo-zigbuild/bin/cargo-zigbuild at the pinned version, installed on first use.
+fn cargo_zigbuild() -> Result<PathBuf, String> {
+    let (name, version) = CARGO_ZIGBUILD;
+    let root = tools().join(name);
+    let bin = root.join("bin").join(name);
+    let installed = Command::new(&bin).arg("--version").output().ok();
+    if !installed.is_some_and(|o| String::from_utf8_lossy(&o.stdout).contains(version)) {
+        run(cargo().args(["install", "--locked", "--quiet", "--root"]).arg(&root).arg(format!("{name}@{version}")))?;
+    }
+    Ok(bin)
+}
+
+/// The cargo command that builds `packages` for `triple` as `build` says, and the folder the
+/// libraries land in.
+pub fn command(build: Build, triple: &str, packages: &[&str]) -> Result<(Command, PathBuf), String> {
+    let (mut cmd, dir) = match build {
+        Build::Host => {
+            let mut cmd = cargo();
+            cmd.args(["build", "--release"]);
+            (cmd, target_dir().join("release"))
+        }
+        Build::Zig => {
+            let mut cmd = Command::new(cargo_zigbuild()?);
+            cmd.current_dir(crate::root())
+                .env("CARGO_ZIGBUILD_ZIG_PATH", zig()?)
+                .args(["zigbuild", "--release", "--target", &format!("{triple}.{GLIBC}")]);
+            (cmd, target_dir().join(triple).join("release"))
+        }
+        Build::BuildStd => {
+            let mut cmd = cargo();
+            let linker = format!("CARGO_TARGET_{}_LINKER", triple.to_uppercase().replace('-', "_"));
+            cmd.env("RUSTC", DEBIAN_RUSTC)
+                // -Z build-std is unstable; Debian's rustc is a stable release built from source.
+                .env("RUSTC_BOOTSTRAP", "1")
+                .env(linker, MINGW_GCC)
+                .args(["build", "--release", "-Z", "build-std=std,panic_abort", "--target", triple]);
+            (cmd, target_dir().join(triple).join("release"))
+        }
+    };
+    for p in packages {
+        cmd.args(["-p", p]);
+    }
+    Ok((cmd, dir))
+}
+
+/// The wine prefix of the tests (target/wine), made once with `wineboot --init`, headless.
+pub fn wine_prefix() -> Result<PathBuf, String> {
+    let prefix = target_dir().join("wine");
+    if !prefix.join("system.reg").exists() {
+        std::fs::create_dir_all(&prefix).map_err(|e| e.to_string())?;
+        let started = std::time::Instant::now();
+        run(Command::new(WINE).args(["wineboot", "--init"]).env("WINEPREFIX", &prefix).env("WINEDEBUG", "-all"))?;
+        // wineboot returns before its wineserver has written the registry; wait for it.
+        run(Command::new("/usr/lib/wine/wineserver").arg("-w").env("WINEPREFIX", &prefix))?;
+        eprintln!("xtask: wine prefix {} made in {:.1} s", prefix.display(), started.elapsed().as_secs_f64());
+    }
+    Ok(prefix)
+}
