@@ -3,11 +3,13 @@ function set, each FMU alone against the independent numpy/scipy implementation,
 two-FMU loop against both the Rust closed loop and the independent one."""
 import ctypes
 import math
+import platform
+import sys
 import zipfile
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description, simulate_fmu
+from fmpy import extract, read_model_description, simulate_fmu, supported_platforms
 from fmpy.validation import validate_fmu
 
 import cosim
@@ -30,9 +32,14 @@ def any_fmu(request, fmu_dir):
     return request.param, str(fmu_dir / f"{request.param}.fmu")
 
 
+# What `cargo xtask dist` packs when it runs on x86_64 Linux: linux64 (glibc 2.17) and win64.
+BUILT_PLATFORMS = {"linux64", "win64"} if sys.platform == "linux" and platform.machine() == "x86_64" else set()
+
+
 def test_validates(any_fmu):
     _, path = any_fmu
     assert validate_fmu(path) == []
+    assert BUILT_PLATFORMS <= set(supported_platforms(path))
 
 
 def test_exports_the_cs_function_set_and_the_me_one_where_declared(any_fmu):
@@ -53,6 +60,8 @@ def test_archive_layout(any_fmu):
     name, path = any_fmu
     names = set(zipfile.ZipFile(path).namelist())
     assert {"modelDescription.xml", f"binaries/linux64/{name}.so", "documentation/index.html"} <= names
+    if "win64" in BUILT_PLATFORMS:
+        assert f"binaries/win64/{name}.dll" in names
     md = read_model_description(path)
     assert md.coSimulation.modelIdentifier == name
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
