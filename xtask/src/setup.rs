@@ -87,9 +87,16 @@ fn plan(missing: &[&SystemNeed], is_root: bool, has_apt: bool) -> Plan {
     ))
 }
 
+#[cfg(unix)]
 fn is_root() -> bool {
     // SAFETY: geteuid has no preconditions and cannot fail.
     unsafe { libc::geteuid() == 0 }
+}
+
+/// Elsewhere (Windows) there is no apt-get to run as root: a missing need is one line to act on.
+#[cfg(not(unix))]
+fn is_root() -> bool {
+    false
 }
 
 /// Makes sure every need is present: installs the missing ones as root with apt-get, or fails
