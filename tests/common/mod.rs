@@ -195,6 +195,10 @@ pub struct Fmu {
     _lib: Library,
 }
 
+/// The FMI 2.0 platform folder and library extension the suites load: win64 when they are
+/// cross-compiled for Windows and run under wine (xtask/src/wine.rs), linux64 otherwise.
+const BINARY: (&str, &str) = if cfg!(windows) { ("win64", "dll") } else { ("linux64", "so") };
+
 pub fn fmu_dir() -> PathBuf {
     std::env::var_os("FMU_DIR")
         .map(PathBuf::from)
@@ -213,14 +217,15 @@ fn load(model: &'static str) -> Fmu {
         .unwrap_or_else(|e| panic!("{}: modelDescription.xml: {e}", path.display()))
         .read_to_string(&mut xml)
         .unwrap();
-    let entry = format!("binaries/linux64/{model}.so");
+    let (platform, ext) = BINARY;
+    let entry = format!("binaries/{platform}/{model}.{ext}");
     let mut so = Vec::new();
     zip.by_name(&entry)
         .unwrap_or_else(|e| panic!("{}: {entry}: {e}", path.display()))
         .read_to_end(&mut so)
         .unwrap();
     let dir = tempfile::Builder::new().prefix(&format!("abi-{model}-")).tempdir().expect("temp dir");
-    let so_path = dir.path().join(format!("{model}.so"));
+    let so_path = dir.path().join(format!("{model}.{ext}"));
     std::fs::write(&so_path, &so).expect("write .so");
 
     let (guid, vars, categories) = parse_description(&xml);

@@ -142,12 +142,8 @@ pub fn command(build: Build, triple: &str, packages: &[&str]) -> Result<(Command
         }
         Build::BuildStd => {
             let mut cmd = cargo();
-            let linker = format!("CARGO_TARGET_{}_LINKER", triple.to_uppercase().replace('-', "_"));
-            cmd.env("RUSTC", DEBIAN_RUSTC)
-                // -Z build-std is unstable; Debian's rustc is a stable release built from source.
-                .env("RUSTC_BOOTSTRAP", "1")
-                .env(linker, MINGW_GCC)
-                .args(["build", "--release", "-Z", "build-std=std,panic_abort", "--target", triple]);
+            let options = build_std(&mut cmd, triple);
+            cmd.args(["build", "--release"]).args(options);
             (cmd, target_dir().join(triple).join("release"))
         }
     };
@@ -155,6 +151,19 @@ pub fn command(build: Build, triple: &str, packages: &[&str]) -> Result<(Command
         cmd.args(["-p", p]);
     }
     Ok((cmd, dir))
+}
+
+/// Sets up `cmd` (cargo) to build for the MinGW `triple` with Debian's rustc, and returns the
+/// options that go after its subcommand.
+pub fn build_std(cmd: &mut Command, triple: &str) -> [String; 4] {
+    let var = triple.to_uppercase().replace('-', "_");
+    cmd.env("RUSTC", DEBIAN_RUSTC)
+        // -Z build-std is unstable; Debian's rustc is a stable release built from source.
+        .env("RUSTC_BOOTSTRAP", "1")
+        .env(format!("CARGO_TARGET_{var}_LINKER"), MINGW_GCC)
+        // C code of dependencies (the tests' `fmi` importer) is compiled by MinGW too.
+        .env(format!("CC_{}", triple.replace('-', "_")), MINGW_GCC);
+    ["-Z".into(), "build-std=std,panic_abort".into(), "--target".into(), triple.into()]
 }
 
 /// The wine prefix of the tests (target/wine), made once with `wineboot --init`, headless.

@@ -19,6 +19,7 @@ mod python;
 mod reference;
 mod setup;
 mod ssp;
+mod wine;
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -136,11 +137,15 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     let fmus = fmu::dist_for(&targets)?;
     let mut tests = setup::dev_cargo(&py)?;
     tests.args(["test", "--workspace", "--all-targets"]).env("FMU_DIR", &fmus);
-    if windows {
-        tests.env("WINEPREFIX", cross::wine_prefix()?).env("WINE", cross::WINE).env("WINEDEBUG", "-all").env("MINGW_CC", cross::MINGW_GCC);
+    let prefix = if windows { Some(cross::wine_prefix()?) } else { None };
+    if let Some(prefix) = &prefix {
+        tests.env("WINEPREFIX", prefix).env("WINE", cross::WINE).env("WINEDEBUG", "-all").env("MINGW_CC", cross::MINGW_GCC);
     }
     run(&mut tests)?;
     memcheck::memcheck(&py, &fmus)?;
+    if let Some(prefix) = &prefix {
+        wine::abi_suites(&py, &fmus, prefix)?;
+    }
     let refs = reference::write_all(&target_dir().join("reference"))?;
     crosscheck(&py, &fmus)?;
     let mut cmd = Command::new(&py);

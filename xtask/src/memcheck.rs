@@ -9,10 +9,15 @@ use std::process::{Command, Stdio};
 const SUITES: &[&str] = &["abi_conformance", "abi_state", "abi_fuzz", "abi_me", "abi_fmi3"];
 
 fn test_executables(py: &Path) -> Result<Vec<PathBuf>, String> {
-    let mut cmd = setup::dev_cargo(py)?;
     // --workspace as in `cargo xtask test`, so the features unify alike and the binaries are reused.
-    cmd.args(["test", "--workspace", "--no-run", "--message-format=json"]);
-    for s in SUITES {
+    suite_executables(setup::dev_cargo(py)?, &["--workspace"], SUITES)
+}
+
+/// Builds the test binaries `suites` with `cargo` (a cargo command with its environment) and
+/// `options` after `test --no-run`, and returns their executables.
+pub fn suite_executables(mut cmd: Command, options: &[&str], suites: &[&str]) -> Result<Vec<PathBuf>, String> {
+    cmd.args(["test", "--no-run", "--message-format=json"]).args(options);
+    for s in suites {
         cmd.args(["--test", s]);
     }
     let out = cmd.stderr(Stdio::inherit()).output().map_err(|e| e.to_string())?;
@@ -23,12 +28,12 @@ fn test_executables(py: &Path) -> Result<Vec<PathBuf>, String> {
     for line in String::from_utf8_lossy(&out.stdout).lines() {
         let Ok(msg) = serde_json::from_str::<serde_json::Value>(line) else { continue };
         let name = msg["target"]["name"].as_str().unwrap_or("");
-        if let (Some(exe), true) = (msg["executable"].as_str(), SUITES.contains(&name)) {
+        if let (Some(exe), true) = (msg["executable"].as_str(), suites.contains(&name)) {
             exes.push(PathBuf::from(exe));
         }
     }
-    if exes.len() != SUITES.len() {
-        return Err(format!("found {} of the {} ABI test binaries", exes.len(), SUITES.len()));
+    if exes.len() != suites.len() {
+        return Err(format!("found {} of the {} ABI test binaries", exes.len(), suites.len()));
     }
     Ok(exes)
 }
