@@ -2,7 +2,8 @@
 //!
 //! - binaries/linux64 references no glibc symbol version newer than 2.17 (Rust's own minimum),
 //!   so it loads on RHEL 8, Ubuntu 20.04 or Debian 11 and not only where it was built;
-//! - binaries/win64 exports exactly the fmi2 functions of linux64 (all 34) and imports only DLLs
+//! - binaries/win64 exports exactly the FMI functions of linux64 (FMI 2.0 CS and ME, FMI 3.0;
+//!   the 34 of FMI 2.0 CS among them) and nothing else, and imports only DLLs
 //!   every Windows has (no libgcc, libwinpthread or Rust runtime DLL beside it);
 //! - under wine, the C master tests/c/closed_loop.c (cross-compiled with MinGW-w64) runs the
 //!   paper's scenario under law 2 through the win64 DLLs, and the same master built natively runs
@@ -55,14 +56,14 @@ fn objdump(args: &[&str], file: &Path) -> String {
     output(Command::new("objdump").args(args).arg(file))
 }
 
-/// The fmi2 functions a library exports: the defined dynamic symbols of a .so, or the export
-/// name table of a DLL.
-fn fmi2_exports(dump: &str) -> Vec<String> {
+/// The FMI functions (fmi2*, fmi3*) a library exports: the defined dynamic symbols of a .so, or
+/// the export name table of a DLL.
+fn fmi_exports(dump: &str) -> Vec<String> {
     let mut names: Vec<String> = dump
         .lines()
         .filter(|l| !l.contains("*UND*"))
         .filter_map(|l| l.split_whitespace().last())
-        .filter(|w| w.starts_with("fmi2"))
+        .filter(|w| w.starts_with("fmi2") || w.starts_with("fmi3"))
         .map(str::to_string)
         .collect();
     names.sort();
@@ -92,6 +93,17 @@ fn linux64_references_glibc_2_17_at_most() {
     }
 }
 
+/// The 34 functions of FMI 2.0 Co-Simulation (fmi2FunctionTypes.h).
+const CO_SIMULATION_ONLY_OR_COMMON: [&str; 34] = [
+    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate", "fmi2FreeInstance",
+    "fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset",
+    "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
+    "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate", "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate", "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives", "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus", "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+];
+
 /// DLLs every 64-bit Windows (and wine) has; the api-ms-win-* API sets are part of the OS.
 fn system_dll(name: &str) -> bool {
     let n = name.to_ascii_lowercase();
@@ -101,7 +113,7 @@ fn system_dll(name: &str) -> bool {
 }
 
 #[test]
-fn win64_exports_the_fmi2_functions_and_imports_only_system_dlls() {
+fn win64_exports_the_fmi_functions_of_linux64_and_imports_only_system_dlls() {
     let dir = tempfile::tempdir().unwrap();
     for model in MODELS {
         let dll = unpack(model, "win64", "dll", dir.path());
@@ -110,12 +122,13 @@ fn win64_exports_the_fmi2_functions_and_imports_only_system_dlls() {
         let exports_table = pe.split("[Ordinal/Name Pointer] Table").nth(1).expect("an export name table");
         let exports_table = exports_table.split("\n\n").next().unwrap();
         let all_exports: Vec<&str> = exports_table.lines().filter_map(|l| l.split_whitespace().last()).collect();
-        let dll_fmi2 = fmi2_exports(exports_table);
-        let so_fmi2 = fmi2_exports(&objdump(&["-T"], &so));
-        assert_eq!(so_fmi2.len(), 34, "{model}: linux64 exports {so_fmi2:?}");
-        assert_eq!(dll_fmi2, so_fmi2, "{model}: win64 and linux64 export different fmi2 functions");
-        let others: Vec<&&str> = all_exports.iter().filter(|n| !n.starts_with("fmi2")).collect();
-        assert!(others.is_empty(), "{model}: win64 exports more than the fmi2 functions: {others:?}");
+        let dll_fmi = fmi_exports(exports_table);
+        let so_fmi = fmi_exports(&objdump(&["-T"], &so));
+        let cs = so_fmi.iter().filter(|n| CO_SIMULATION_ONLY_OR_COMMON.contains(&n.as_str())).count();
+        assert_eq!(cs, 34, "{model}: linux64 lacks some of the 34 FMI 2.0 CS functions: {so_fmi:?}");
+        assert_eq!(dll_fmi, so_fmi, "{model}: win64 and linux64 export different FMI functions");
+        let others: Vec<&&str> = all_exports.iter().filter(|n| !n.starts_with("fmi2") && !n.starts_with("fmi3")).collect();
+        assert!(others.is_empty(), "{model}: win64 exports more than the FMI functions: {others:?}");
         let imports: Vec<&str> = pe.lines().filter_map(|l| l.trim().strip_prefix("DLL Name: ")).collect();
         assert!(!imports.is_empty(), "{model}: no import table in objdump -p");
         let foreign: Vec<&&str> = imports.iter().filter(|d| !system_dll(d)).collect();
