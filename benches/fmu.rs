@@ -11,8 +11,8 @@
 //!   disturbance identifier's observation, fits amortized).
 //! - the closed loop of both FMUs, 10 s at 1 ms, instantiate to free.
 //!
-//! The libraries are target/release/lib{spherical_robot,hsmc_controller}.so, exactly what
-//! `cargo xtask dist` packs as binaries/linux64/<Model>.so (`cargo xtask bench` runs dist first);
+//! The libraries are target/x86_64-unknown-linux-gnu/release/lib{spherical_robot,hsmc_controller}.so
+//! (target/release on other hosts), exactly what `cargo xtask dist` packs as binaries/linux64/<Model>.so (`cargo xtask bench` runs dist first);
 //! `$FMU_LIB_DIR` overrides the directory. Under `cargo test --all-targets` (criterion's test
 //! mode: each benchmark once) the debug libraries of the same build are used and the summary,
 //! the accuracy check and the timing are skipped. `FMU_BENCH_PROFILE=<name>` runs only that
@@ -469,7 +469,9 @@ fn lib_dir(bench_mode: bool) -> PathBuf {
     let target = std::env::var_os("CARGO_TARGET_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"));
-    let order: &[&str] = if bench_mode { &["release"] } else { &["debug", "release"] };
+    // On x86_64 Linux `cargo xtask dist` links the release libraries with zig, for glibc 2.17,
+    // under target/x86_64-unknown-linux-gnu/release; elsewhere it builds target/release.
+    let order: &[&str] = if bench_mode { &["release", "x86_64-unknown-linux-gnu/release"] } else { &["debug", "release", "x86_64-unknown-linux-gnu/release"] };
     // Of the profiles that have both libraries, the most recently built pair: a debug build left
     // from before a change must not shadow the release build `cargo xtask dist` just made.
     let built = |p: &str| {
