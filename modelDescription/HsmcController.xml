@@ -148,8 +148,8 @@
       description="Saturation of |tau2| (law 2 also plans with it)">
       <Real unit="N.m" start="1e9" min="0"/></ScalarVariable>
     <ScalarVariable name="law" valueReference="31" causality="parameter" variability="fixed" initial="exact"
-      description="Control law: 0 = eqs. (50), (57) as printed; 1 = the same with f2 corrected (cos theta); 2 = the sequenced sliding-mode law of docs/law2.md">
-      <Integer start="0" min="0" max="2"/></ScalarVariable>
+      description="Control law: 0 = eqs. (50), (57) as printed; 1 = the same with f2 corrected (cos theta); 2 = the sequenced sliding-mode law of docs/law2.md; 3 = law 2 tracking moving references with the reference rates fed forward (src/tracking.rs, docs/arc.md)">
+      <Integer start="0" min="0" max="3"/></ScalarVariable>
     <ScalarVariable name="law2_k4" valueReference="32" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: the controller's k4 = 1/(I2x + I3x), eq. (26), for its sleeve observer (L5)">
       <Real unit="1/(kg.m2)" start="5.0" min="1e-9"/></ScalarVariable>
@@ -196,19 +196,37 @@
     <ScalarVariable name="time" valueReference="46" causality="independent" variability="continuous"
       description="Simulation time">
       <Real unit="s"/></ScalarVariable>
+    <ScalarVariable name="phi_ref_rate" valueReference="47" causality="input" variability="continuous"
+      description="Rate of the reference phi_ref (law 3 feeds it forward; laws 0-2 ignore it)">
+      <Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="theta_ref_rate" valueReference="48" causality="input" variability="continuous"
+      description="Rate of the reference theta_ref (law 3 feeds it forward; laws 0-2 ignore it)">
+      <Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="psi_ref_rate" valueReference="49" causality="input" variability="continuous"
+      description="Rate of the reference psi_ref (law 3 feeds it forward; laws 0-2 ignore it)">
+      <Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="phi_ref_acc" valueReference="50" causality="input" variability="continuous"
+      description="Second derivative of the reference phi_ref (law 3 feeds it forward; laws 0-2 ignore it)">
+      <Real unit="rad/s2" start="0"/></ScalarVariable>
+    <ScalarVariable name="theta_ref_acc" valueReference="51" causality="input" variability="continuous"
+      description="Second derivative of the reference theta_ref (law 3 feeds it forward; laws 0-2 ignore it)">
+      <Real unit="rad/s2" start="0"/></ScalarVariable>
+    <ScalarVariable name="psi_ref_acc" valueReference="52" causality="input" variability="continuous"
+      description="Second derivative of the reference psi_ref (law 3 feeds it forward; laws 0-2 ignore it)">
+      <Real unit="rad/s2" start="0"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>
     <Outputs>
-      <Unknown index="11" dependencies="1 2 3 4 5 6 7 8 9 10"/>
-      <Unknown index="12" dependencies="1 2 3 4 5 6 7 8 9 10"/>
-      <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10"/>
-      <Unknown index="14" dependencies="1 2 3 4 5 6 7 8 9 10"/>
-      <Unknown index="15" dependencies="1 2 3 4 5 6 7 8 9 10"/>
-      <Unknown index="16" dependencies="1 2 3 4 5 6 7 8 9 10"/>
-      <Unknown index="42" dependencies="1 2 3 4 5 6 7 8 9 10"/>
-      <Unknown index="43" dependencies="1 2 3 4 5 6 7 8 9 10"/>
-      <Unknown index="44" dependencies="1 2 3 4 5 6 7 8 9 10"/>
+      <Unknown index="11" dependencies="1 2 3 4 5 6 7 8 9 10 48 49 50 51 52 53"/>
+      <Unknown index="12" dependencies="1 2 3 4 5 6 7 8 9 10 48 49 50 51 52 53"/>
+      <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 48 49 50 51 52 53"/>
+      <Unknown index="14" dependencies="1 2 3 4 5 6 7 8 9 10 48 49 50 51 52 53"/>
+      <Unknown index="15" dependencies="1 2 3 4 5 6 7 8 9 10 48 49 50 51 52 53"/>
+      <Unknown index="16" dependencies="1 2 3 4 5 6 7 8 9 10 48 49 50 51 52 53"/>
+      <Unknown index="42" dependencies="1 2 3 4 5 6 7 8 9 10 48 49 50 51 52 53"/>
+      <Unknown index="43" dependencies="1 2 3 4 5 6 7 8 9 10 48 49 50 51 52 53"/>
+      <Unknown index="44" dependencies="1 2 3 4 5 6 7 8 9 10 48 49 50 51 52 53"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="11"/>

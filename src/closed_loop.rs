@@ -46,6 +46,10 @@ pub struct Scenario {
     pub t_end: f64,
     /// Disturbance accelerations d1..d3 (eq. 31) held over each step.
     pub disturbance: fn(f64) -> [f64; 3],
+    /// A moving reference: [angles, their rates, their second derivatives] at each communication
+    /// point, written to the controller's phi_ref.. inputs (law 3 uses the derivatives); None:
+    /// the controller's reference variables stay as set.
+    pub reference: Option<fn(f64) -> [[f64; 3]; 3]>,
 }
 
 fn no_disturbance(_: f64) -> [f64; 3] {
@@ -67,6 +71,7 @@ impl Scenario {
             h,
             t_end,
             disturbance: no_disturbance,
+            reference: None,
         }
     }
 
@@ -89,6 +94,12 @@ impl Scenario {
         for i in 0..=n {
             let t = i as f64 * self.h;
             let m = sense(&mut c, &x);
+            if let Some(f) = self.reference {
+                let [a, d, dd] = f(t);
+                (c[cv::phi_ref], c[cv::theta_ref], c[cv::psi_ref]) = (a[0], a[1], a[2]);
+                (c[cv::phi_ref_rate], c[cv::theta_ref_rate], c[cv::psi_ref_rate]) = (d[0], d[1], d[2]);
+                (c[cv::phi_ref_acc], c[cv::theta_ref_acc], c[cv::psi_ref_acc]) = (dd[0], dd[1], dd[2]);
+            }
             ctrl.calculate(&mut c, Phase::Stepping, &log)?;
             let u = Output { tau1: c[cv::tau1], tau2: c[cv::tau2], s1: c[cv::s1], s2: c[cv::s2], s3: c[cv::s3], big_s: c[cv::S], ..Default::default() };
             out.push(Sample { t, x: m, u });

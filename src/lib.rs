@@ -5,7 +5,7 @@
 //!   FMI 2.0 C ABI.
 //! - [`plant`]: eq. (28). [`hsmc`]: eqs. (31), (35), (43), (50), (52), (57).
 //! - [`law2`]: law 2, the sequenced sliding-mode law; [`identifier`]: the disturbance identifier its
-//!   hold uses.
+//!   hold uses; [`tracking`]: law 3, law 2 following moving references.
 //! - [`models`]: the two FMU models, over the variable tables generated from `modelDescription/`.
 //! - [`closed_loop`]: the plant and the controller wired in Rust, as the reference for tests.
 
@@ -16,3 +16,4 @@ pub mod identifier;
 pub mod law2;
 pub mod models;
 pub mod plant;
+pub mod tracking;

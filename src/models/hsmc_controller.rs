@@ -9,6 +9,7 @@ use crate::fmi::{CoSimulation, Failure, Logger, Model, ModelDescription, ModelRe
 use crate::hsmc::{law, Measurement, Params, F2};
 use crate::identifier::{self, Identifier};
 use crate::law2;
+use crate::tracking;
 use serde::{Deserialize, Serialize};
 
 /// Generated from modelDescription/HsmcController.xml.
@@ -89,6 +90,11 @@ pub fn law2_params(v: &Values) -> law2::Params {
     }
 }
 
+/// Laws 2 and 3 (law 2 with reference rates fed forward) share law 2's memory and identifier.
+fn sequenced(v: &Values) -> bool {
+    v[vr::law] == 2 || v[vr::law] == 3
+}
+
 #[inline]
 pub fn measurement(v: &Values) -> Measurement {
     Measurement {
@@ -140,7 +146,16 @@ impl HsmcController {
         let memory = self.law2.unwrap_or_else(|| law2::Internal::new(m.alpha));
         let h_prev = self.h_prev;
         let seen = self.identifier.as_ref().and_then(|id| id.prediction(self.clock));
-        let (out, next) = law2::step(&self.derived(v).1, &memory, &m, &reference(v), h_prev, seen.as_ref());
+        let pr = &self.derived(v).1;
+        let (out, next) = if v[vr::law] == 3 {
+            let rates = tracking::Rates {
+                rate: [v[vr::phi_ref_rate], v[vr::theta_ref_rate], v[vr::psi_ref_rate]],
+                acc: [v[vr::phi_ref_acc], v[vr::theta_ref_acc], v[vr::psi_ref_acc]],
+            };
+            tracking::step(pr, &memory, &m, &reference(v), &rates, h_prev, seen.as_ref())
+        } else {
+            law2::step(pr, &memory, &m, &reference(v), h_prev, seen.as_ref())
+        };
         self.law2_next = Some(next);
         v[vr::tau1] = out.tau1;
         v[vr::tau2] = out.tau2;
@@ -182,7 +197,7 @@ impl Model for HsmcController {
     }
 
     fn calculate(&mut self, v: &mut Values, _phase: Phase, log: &Logger) -> ModelResult {
-        if v[vr::law] == 2 {
+        if sequenced(v) {
             self.sequenced_law(v);
         } else {
             self.paper_law(v, log);
@@ -197,8 +212,8 @@ impl Model for HsmcController {
     }
 
     fn exit_initialization(&mut self, v: &mut Values, _log: &Logger) -> ModelResult {
-        self.law2 = (v[vr::law] == 2).then(|| law2::Internal::new(v[vr::alpha]));
-        self.identifier = (v[vr::law] == 2).then(|| Identifier::new(&identifier::Config::default()));
+        self.law2 = sequenced(v).then(|| law2::Internal::new(v[vr::alpha]));
+        self.identifier = sequenced(v).then(|| Identifier::new(&identifier::Config::default()));
         self.h_prev = FIRST_STEP;
         Ok(())
     }
@@ -207,7 +222,7 @@ impl Model for HsmcController {
 impl CoSimulation for HsmcController {
     fn do_step(&mut self, v: &mut Values, time: f64, h: f64, log: &Logger) -> ModelResult {
         // The layer has evaluated the law at this point's inputs (outputs are fresh before a step).
-        if v[vr::law] == 2 {
+        if sequenced(v) {
             self.law2 = self.law2_next;
             let (stretched, h_design, k1, k2, follow) = {
                 let pr = &self.derived(v).1;
