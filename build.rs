@@ -6,7 +6,7 @@ use std::collections::{BTreeSet, HashSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
-const MODELS: &[&str] = &["SphericalRobot", "HsmcController"];
+const MODELS: &[&str] = &["SphericalRobot", "HsmcController", "PlanarMotion", "ArcGuidance"];
 
 fn main() {
     let out_dir = std::env::var("OUT_DIR").expect("OUT_DIR");

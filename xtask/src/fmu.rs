@@ -13,6 +13,8 @@ use zip::write::SimpleFileOptions;
 pub const MODELS: &[(&str, &str, &str)] = &[
     ("SphericalRobot", "spherical_robot_fmu", "spherical_robot"),
     ("HsmcController", "hsmc_controller_fmu", "hsmc_controller"),
+    ("PlanarMotion", "planar_motion_fmu", "planar_motion"),
+    ("ArcGuidance", "arc_guidance_fmu", "arc_guidance"),
 ];
 
 /// The FMI versions an archive is written for.
@@ -146,6 +148,7 @@ pub fn dist_for(targets: &[Target]) -> Result<PathBuf, String> {
         }
     }
     crate::ssp::write(&out)?;
+    crate::ssp_arc::write(&out)?;
     Ok(out)
 }
 

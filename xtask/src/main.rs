@@ -19,6 +19,7 @@ mod python;
 mod reference;
 mod setup;
 mod ssp;
+mod ssp_arc;
 mod wine;
 
 use clap::{Parser, Subcommand};

@@ -31,12 +31,12 @@ pub const SSP_NAME: &str = "AttitudeLoop.ssp";
 /// Name of the inline parameter set (ecos applies parameter sets by name).
 pub const PARAMETER_SET: &str = "paper_target";
 
-const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
-const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
-const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
-const NS_OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
+pub(crate) const NS_SSD: &str = "http://ssp-standard.org/SSP1/SystemStructureDescription";
+pub(crate) const NS_SSC: &str = "http://ssp-standard.org/SSP1/SystemStructureCommon";
+pub(crate) const NS_SSV: &str = "http://ssp-standard.org/SSP1/SystemStructureParameterValues";
+pub(crate) const NS_OSP: &str = "http://opensimulationplatform.com/SSP/OSPAnnotations";
 /// OMSimulator's annotation namespace, as OMSimulator writes it into the SSDs it exports.
-const NS_OMS: &str = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
+pub(crate) const NS_OMS: &str = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd";
 
 /// (component name in the SSD, modelIdentifier / file stem)
 const PLANT: (&str, &str) = ("plant", "SphericalRobot");
@@ -136,18 +136,18 @@ impl Xml {
     }
 }
 
-fn s(v: impl ToString) -> String {
+pub(crate) fn s(v: impl ToString) -> String {
     v.to_string()
 }
 
 /// One variable of a model description: causality, SSP type element name, unit.
-struct Var {
-    causality: String,
+pub(crate) struct Var {
+    pub(crate) causality: String,
     ty: String,
-    unit: Option<String>,
+    pub(crate) unit: Option<String>,
 }
 
-fn variables(xml: &str) -> Result<Vec<(String, Var)>, String> {
+pub(crate) fn variables(xml: &str) -> Result<Vec<(String, Var)>, String> {
     let doc = roxmltree::Document::parse(xml).map_err(|e| e.to_string())?;
     let mut vars = Vec::new();
     for v in doc.descendants().filter(|n| n.has_tag_name("ScalarVariable")) {
@@ -164,7 +164,7 @@ fn variables(xml: &str) -> Result<Vec<(String, Var)>, String> {
     Ok(vars)
 }
 
-fn find<'a>(vars: &'a [(String, Var)], model: &str, name: &str, causality: &str) -> Result<&'a Var, String> {
+pub(crate) fn find<'a>(vars: &'a [(String, Var)], model: &str, name: &str, causality: &str) -> Result<&'a Var, String> {
     let v = vars
         .iter()
         .find(|(n, _)| n == name)
@@ -177,7 +177,7 @@ fn find<'a>(vars: &'a [(String, Var)], model: &str, name: &str, causality: &str)
 }
 
 /// Writes the connectors of one component.
-fn connectors(x: &mut Xml, model: &str, vars: &[(String, Var)], list: &[(&str, &str)]) -> Result<(), String> {
+pub(crate) fn connectors(x: &mut Xml, model: &str, vars: &[(String, Var)], list: &[(&str, &str)]) -> Result<(), String> {
     x.start("ssd:Connectors", &[]);
     for (name, kind) in list {
         let v = find(vars, model, name, kind)?;
@@ -193,7 +193,7 @@ fn connectors(x: &mut Xml, model: &str, vars: &[(String, Var)], list: &[(&str, &
 }
 
 /// The units the connectors use, with their SI exponents from the model descriptions.
-fn units(x: &mut Xml, mds: &[&str], used: &[String]) -> Result<(), String> {
+pub(crate) fn units(x: &mut Xml, mds: &[&str], used: &[String]) -> Result<(), String> {
     let mut done: Vec<String> = Vec::new();
     x.start("ssd:Units", &[]);
     for md in mds {
@@ -308,6 +308,16 @@ pub fn ssd(plant_md: &str, controller_md: &str) -> Result<String, String> {
         );
     }
     x.end(); // Connections
+    master_annotation(&mut x);
+    x.end(); // System
+    units(&mut x, &[plant_md, controller_md], &used)?;
+    default_experiment(&mut x, STOP_TIME);
+    x.end(); // SystemStructureDescription
+    Ok(x.finish())
+}
+
+/// OMSimulator's fixed-step master, the last child of `ssd:System` (see the module's comment).
+pub(crate) fn master_annotation(x: &mut Xml) {
     x.start("ssd:Annotations", &[]);
     x.start("ssc:Annotation", &[("type", s("org.openmodelica"))]);
     x.start("oms:Annotations", &[]);
@@ -317,9 +327,11 @@ pub fn ssd(plant_md: &str, controller_md: &str) -> Result<String, String> {
     x.end();
     x.end();
     x.end(); // Annotations
-    x.end(); // System
-    units(&mut x, &[plant_md, controller_md], &used)?;
-    x.start("ssd:DefaultExperiment", &[("startTime", format!("{START_TIME}")), ("stopTime", format!("{STOP_TIME}"))]);
+}
+
+/// DefaultExperiment from START_TIME to `stop` with libcosim's fixed step (OSP annotation).
+pub(crate) fn default_experiment(x: &mut Xml, stop: f64) {
+    x.start("ssd:DefaultExperiment", &[("startTime", format!("{START_TIME}")), ("stopTime", format!("{stop}"))]);
     x.start("ssd:Annotations", &[]);
     x.start("ssc:Annotation", &[("type", s("com.opensimulationplatform"))]);
     x.start("osp:Algorithm", &[]);
@@ -328,8 +340,6 @@ pub fn ssd(plant_md: &str, controller_md: &str) -> Result<String, String> {
     x.end();
     x.end();
     x.end(); // DefaultExperiment
-    x.end(); // SystemStructureDescription
-    Ok(x.finish())
 }
 
 /// Writes `<fmu_dir>/AttitudeLoop.ssp` from the FMUs already packed in `fmu_dir`.

@@ -1,0 +1,2 @@
+//! ArcGuidance.fmu: the FMI 2.0 CS C ABI for the ArcGuidance model.
+spherical_hsmc::export_fmi2!(spherical_hsmc::models::ArcGuidance);
