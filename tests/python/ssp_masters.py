@@ -112,7 +112,15 @@ def run_fmpy(ssp_path, info, stop_time=None):
     return out
 
 
-def run_libcosim(ssp_path, info):
+def _record(record):
+    """(component, variable, result key) of what to record: the plant's RECORD by default (keys
+    as the plant names them), or the given (component, variable) pairs (keys "component.variable")."""
+    if record is None:
+        return [("plant", n, n) for n in RECORD]
+    return [(c, n, f"{c}.{n}") for c, n in record]
+
+
+def run_libcosim(ssp_path, info, record=None):
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
@@ -127,16 +135,16 @@ def run_libcosim(ssp_path, info):
     n = info.n_steps
     ts = CosimObserver.create_time_series(buffer_size=n + 10)
     ex.add_observer(ts)
-    for name in RECORD:
-        ts.start_time_series(idx["plant"], refs["plant"][name], CosimVariableType.REAL)
+    for comp, name, _ in _record(record):
+        ts.start_time_series(idx[comp], refs[comp][name], CosimVariableType.REAL)
     ok = ex.simulate_until(int(round(info.stop_time * 1e9)))
     out = {"ok": ok, "error": None if ok else get_last_error_message()}
-    for name in RECORD:
+    for comp, name, key in _record(record):
         # (time points in ns, step numbers, values). libcosimpy 0.0.6 trims the arrays by counting
         # step numbers equal to 0, so a request that includes step 0 loses its last sample: read
         # from step 1 (the state after the first step) on.
-        times, steps, vals = ts.time_series_real_samples(idx["plant"], refs["plant"][name], from_step=1, sample_count=n)
-        out[name] = np.asarray(vals, dtype=float)
+        times, steps, vals = ts.time_series_real_samples(idx[comp], refs[comp][name], from_step=1, sample_count=n)
+        out[key] = np.asarray(vals, dtype=float)
         out["time"] = np.asarray(times, dtype=float) * 1e-9
     del ex
     return out
@@ -150,7 +158,7 @@ def load_tbb():
     ctypes.CDLL(f"{sys.prefix}/lib/libtbb.so.12", mode=ctypes.RTLD_GLOBAL)
 
 
-def run_ecos(ssp_path, info):
+def run_ecos(ssp_path, info, record=None):
     load_tbb()
     from ecospy import EcosSimulation
 
@@ -161,16 +169,17 @@ def run_ecos(ssp_path, info):
         if not sim.init(start_time=info.start_time, parameter_set=set_name):
             raise RuntimeError("ecos: init failed")
         n = info.n_steps
-        rows = np.zeros((n + 1, 1 + len(RECORD)))
+        rec = _record(record)
+        rows = np.zeros((n + 1, 1 + len(rec)))
         for k in range(n + 1):
             rows[k, 0] = sim.get_time()
-            rows[k, 1:] = [sim.get_real(f"plant::{name}") for name in RECORD]
+            rows[k, 1:] = [sim.get_real(f"{comp}::{name}") for comp, name, _ in rec]
             if k < n:
                 sim.step()
         sim.terminate()
     finally:
         sim.free()
-    return {"time": rows[:, 0], **{name: rows[:, 1 + i] for i, name in enumerate(RECORD)}}
+    return {"time": rows[:, 0], **{key: rows[:, 1 + i] for i, (_, _, key) in enumerate(rec)}}
 
 
 def _s(x):

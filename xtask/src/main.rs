@@ -3,7 +3,8 @@
 //! - `dist`:  release build of both cdylibs; writes target/fmu/<Model>.fmu.
 //! - `test`:  cargo tests, dist, the Rust reference runs, then the pytest suite in a venv with
 //!   pinned packages (fmpy round trips).
-//! - `study`: dist, then the paper's scenario through fmpy for every law; writes target/study/.
+//! - `study`: dist, then the paper's scenario through fmpy for every law and the arc experiment
+//!   (study/arc.py, ArcExperiment.ssp); writes target/study/.
 //! - `bench`: dist, `cargo bench` (benches/fmu.rs), then benches/fmpy_loop.py in the venv.
 //! - `montecarlo`: the Monte Carlo robustness study on Dask (study/montecarlo.py).
 //! - `hold-bound`: what any law could hold at the end of those runs (study/hold_bound.py).
@@ -169,9 +170,9 @@ fn study() -> Result<(), String> {
     let fmus = fmu::dist()?;
     crosscheck(&py, &fmus)?;
     let out = target_dir().join("study");
-    for script in ["study/study.py", "study/law2_requirements.py"] {
+    for script in ["study/study.py", "study/law2_requirements.py", "study/arc.py"] {
         run(python::script(&py, script, &fmus).arg("--out").arg(&out))?;
     }
-    eprintln!("xtask: study written to {} (and law2.md beside it)", out.join("report.md").display());
+    eprintln!("xtask: study written to {} (and law2.md, arc.md beside it)", out.join("report.md").display());
     Ok(())
 }
