@@ -1,6 +1,7 @@
-//! FMI 2.0 Co-Simulation conformance and argument abuse, through the C functions of both built
-//! FMUs: the calling-sequence table of FMI 2.0 section 4.2.4 in every reachable state, every
-//! pointer, value-reference, value and step-size check, fmi2Instantiate's checks, the status
+//! FMI 2.0 Co-Simulation conformance and argument abuse, through the C functions of the built
+//! FMUs (the checks that read an Integer parameter or a min/max: the plant and the controller;
+//! the others: also the arc experiment's PlanarMotion and ArcGuidance): the calling-sequence
+//! table of FMI 2.0 section 4.2.4 in every reachable state, every pointer, value-reference, value and step-size check, fmi2Instantiate's checks, the status
 //! queries, the unsupported functions and the logging rules.
 
 mod common;
@@ -274,7 +275,7 @@ impl F {
 
 #[test]
 fn version_and_types_platform() {
-    for fmu in both() {
+    for fmu in every_model() {
         let v = unsafe { std::ffi::CStr::from_ptr((fmu.api.get_version)()) };
         assert_eq!(v.to_str().unwrap(), "2.0", "{}", fmu.model);
         let p = unsafe { std::ffi::CStr::from_ptr((fmu.api.get_types_platform)()) };
@@ -357,7 +358,7 @@ fn error_state_allows_get_reset_free_logging_and_fmu_states_only() {
 /// Every function with a NULL component: fmi2Error, no crash (nothing to log to).
 #[test]
 fn null_component_is_refused_by_every_function() {
-    for fmu in both() {
+    for fmu in every_model() {
         let a = &fmu.api;
         let c = null_mut();
         let vr = [0u32];
@@ -495,7 +496,7 @@ fn null_arrays_with_nvr_are_refused() {
 
 #[test]
 fn nvr_zero_with_null_arrays_is_a_no_op() {
-    for fmu in both() {
+    for fmu in every_model() {
         for st in [Instantiated, InitMode, StepComplete] {
             let i = reach(fmu, st, &format!("{}-nvr0-{st:?}", fmu.model)).unwrap();
             unsafe {
@@ -593,7 +594,7 @@ fn fmu_input(i: &Instance) -> u32 {
 
 #[test]
 fn outputs_and_calculated_parameters_are_not_settable() {
-    for fmu in both() {
+    for fmu in every_model() {
         let targets = fmu.vars_where(|v| v.is("output") || v.is("calculatedParameter"));
         assert!(!targets.is_empty());
         for v in targets {
@@ -610,7 +611,7 @@ fn outputs_and_calculated_parameters_are_not_settable() {
 
 #[test]
 fn fixed_parameters_are_settable_before_initialization_only() {
-    for fmu in both() {
+    for fmu in every_model() {
         for v in fmu.vars_where(|v| v.is("parameter") && v.variability == "fixed") {
             let set = |i: &Instance| match v.ty {
                 Ty::Real => i.set_real(&[v.vr], &[v.good_value()]),
@@ -671,7 +672,7 @@ fn tunable_controller_parameters_are_settable_after_initialization() {
 
 #[test]
 fn non_finite_inputs_and_parameters_are_refused() {
-    for fmu in both() {
+    for fmu in every_model() {
         let settable = fmu.vars_where(|v| v.ty == Ty::Real && (v.is("input") || v.is("parameter")));
         for v in settable {
             for x in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -f64::NAN] {
@@ -740,7 +741,7 @@ fn values_outside_min_max_are_refused_and_bounds_accepted() {
 /// A refused multi-value set changes none of the values, not even those before the bad one.
 #[test]
 fn refused_set_changes_no_value() {
-    for fmu in both() {
+    for fmu in every_model() {
         let inputs: Vec<&Var> = fmu.vars_where(|v| v.ty == Ty::Real && v.is("input"));
         let i = fmu.instance(&format!("{}-atomic", fmu.model));
         i.init();
@@ -764,7 +765,7 @@ fn refused_set_changes_no_value() {
 
 #[test]
 fn invalid_step_sizes_are_refused() {
-    for fmu in both() {
+    for fmu in every_model() {
         for h in [0.0, -0.0, -1e-3, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -f64::MIN_POSITIVE] {
             let i = fmu.instance(&format!("{}-h{h:e}", fmu.model));
             i.init();
@@ -801,7 +802,7 @@ fn law2_logs_once_that_a_step_is_longer_than_it_is_made_for() {
 /// A step of 1e6 s: either fmi2OK with finite outputs or fmi2Discard, never NaN after fmi2OK.
 #[test]
 fn huge_steps_are_computed_or_discarded() {
-    for fmu in both() {
+    for fmu in every_model() {
         for torque in [0.0, 1.0, 1e3] {
             let i = fmu.instance(&format!("{}-huge-{torque}", fmu.model));
             i.init();
@@ -863,7 +864,7 @@ fn discarded_step_keeps_the_last_communication_point() {
 
 #[test]
 fn communication_point_must_match_the_fmu_time() {
-    for fmu in both() {
+    for fmu in every_model() {
         for (k, t) in [1e-3, -1e-3, 1.0, f64::NAN, f64::INFINITY, 1e-6].into_iter().enumerate() {
             let i = fmu.instance(&format!("{}-t{k}", fmu.model));
             i.init();
@@ -888,7 +889,7 @@ fn communication_point_must_match_the_fmu_time() {
 
 #[test]
 fn setup_experiment_arguments_are_checked() {
-    for fmu in both() {
+    for fmu in every_model() {
         let cases: [(&str, c_int, f64, f64, c_int, f64); 7] = [
             ("start NaN", 0, 0.0, f64::NAN, 0, 0.0),
             ("start inf", 0, 0.0, f64::INFINITY, 0, 0.0),
@@ -919,7 +920,7 @@ fn setup_experiment_arguments_are_checked() {
 
 #[test]
 fn instantiate_refuses_bad_arguments() {
-    for fmu in both() {
+    for fmu in every_model() {
         let name = CString::new(format!("{}-inst", fmu.model)).unwrap();
         let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
         let other = if fmu.is_plant() { &controller().guid_c } else { &plant().guid_c };
@@ -967,7 +968,7 @@ fn instantiate_refuses_bad_arguments() {
 
 #[test]
 fn unsupported_functions_return_error_with_a_log_line() {
-    for fmu in both() {
+    for fmu in every_model() {
         let calls: [(&str, CallFn); 4] = [
             ("fmi2GetDirectionalDerivative", |i| i.get_directional_derivative()),
             ("fmi2SetRealInputDerivatives", |i| i.set_real_input_derivatives()),
@@ -986,7 +987,7 @@ fn unsupported_functions_return_error_with_a_log_line() {
 
 #[test]
 fn status_queries() {
-    for fmu in both() {
+    for fmu in every_model() {
         let i = fmu.instance(&format!("{}-status", fmu.model));
         i.init();
         assert_eq!(i.do_step(0.0, 0.25), OK);
@@ -1020,7 +1021,7 @@ fn status_queries() {
 
 #[test]
 fn unknown_log_category_is_refused() {
-    for fmu in both() {
+    for fmu in every_model() {
         for cats in [&["nonsense"][..], &["logAll", "LOGALL"], &[""]] {
             let i = fmu.instance(&format!("{}-cat", fmu.model));
             let r = i.set_debug_logging(true, cats);
@@ -1043,7 +1044,7 @@ fn traces(i: &Instance) -> Vec<LogEntry> {
 
 #[test]
 fn log_categories_filter_messages() {
-    for fmu in both() {
+    for fmu in every_model() {
         let i = fmu.instance(&format!("{}-filter", fmu.model));
         // Only logStatusError: no logAll trace.
         assert_eq!(i.set_debug_logging(true, &["logStatusError"]), OK);
@@ -1078,7 +1079,7 @@ fn log_categories_filter_messages() {
 
 #[test]
 fn errors_are_reported_with_logging_off() {
-    for fmu in both() {
+    for fmu in every_model() {
         let i = Instance::new(fmu, &format!("{}-quiet", fmu.model), false);
         i.init();
         assert_eq!(i.do_step(0.0, 1e-3), OK);
@@ -1101,7 +1102,7 @@ fn errors_are_reported_with_logging_off() {
 
 #[test]
 fn messages_are_bounded() {
-    for fmu in both() {
+    for fmu in every_model() {
         // A 5000-character GUID is echoed in the refusal: the message is cut at 500 bytes.
         let long = CString::new("G".repeat(5000)).unwrap();
         let name = CString::new("long-guid").unwrap();
@@ -1135,7 +1136,7 @@ fn messages_are_bounded() {
 
 #[test]
 fn null_logger_callback_is_handled() {
-    for fmu in both() {
+    for fmu in every_model() {
         let name = CString::new("no-logger").unwrap();
         let i = fmu
             .instantiate_raw(Some(&name), CO_SIMULATION, Some(&fmu.guid_c), true, false, true)

@@ -37,7 +37,7 @@ fn reset_then_rerun_is_bit_identical() {
 /// Reset also restores parameters to their start values.
 #[test]
 fn reset_restores_start_values() {
-    for fmu in both() {
+    for fmu in every_model() {
         let i = fmu.instance(&format!("{}-reset-start", fmu.model));
         let params: Vec<&Var> = fmu.vars_where(|v| v.ty == Ty::Real && v.is("parameter"));
         let vrs: Vec<u32> = params.iter().map(|v| v.vr).collect();
@@ -90,7 +90,7 @@ fn get_and_set_fmu_state_rewind_bit_identically() {
 /// A state taken before initialization restores the instantiated state (and its parameters).
 #[test]
 fn fmu_state_restores_the_fmi_state_too() {
-    for fmu in both() {
+    for fmu in every_model() {
         let i = fmu.instance(&format!("{}-state-fsm", fmu.model));
         let mut s = i.new_state();
         i.init();
@@ -213,7 +213,7 @@ fn assert_rejected(i: &Instance, bytes: &[u8], what: &str) {
 
 #[test]
 fn damaged_buffers_are_rejected() {
-    for fmu in both() {
+    for fmu in every_model() {
         let i = fmu.instance(&format!("{}-damaged", fmu.model));
         i.init();
         assert_eq!(i.do_step(0.0, H), OK);
@@ -302,7 +302,7 @@ fn crc32(data: &[u8]) -> u32 {
 /// The documented format: magic, version 5, payload length, CRC-32 of everything before it.
 #[test]
 fn serialized_format_matches_docs() {
-    for fmu in both() {
+    for fmu in every_model() {
         let i = fmu.instance(&format!("{}-format", fmu.model));
         let b = serialized(&i);
         assert_eq!(&b[..8], b"SHSMCFMU");
@@ -335,7 +335,7 @@ fn serialized_format_matches_docs() {
 /// guessed at.
 #[test]
 fn states_of_another_format_version_are_rejected() {
-    for fmu in both() {
+    for fmu in every_model() {
         let i = fmu.instance(&format!("{}-version", fmu.model));
         i.init();
         let good = serialized(&i);
@@ -365,7 +365,7 @@ fn states_of_another_format_version_are_rejected() {
 
 #[test]
 fn freeing_a_state_twice_is_refused() {
-    for fmu in both() {
+    for fmu in every_model() {
         let i = fmu.instance(&format!("{}-double-free", fmu.model));
         let mut s = i.new_state();
         let mut copy = s;
@@ -386,7 +386,7 @@ fn freeing_a_state_twice_is_refused() {
 
 #[test]
 fn states_of_another_instance_are_refused() {
-    for fmu in both() {
+    for fmu in every_model() {
         let a = fmu.instance(&format!("{}-owner", fmu.model));
         let b = fmu.instance(&format!("{}-thief", fmu.model));
         a.init();
@@ -431,7 +431,7 @@ fn states_of_another_instance_are_refused() {
 /// and valgrind); freeing the instance with live states must not crash.
 #[test]
 fn states_left_at_free_instance_are_released() {
-    for fmu in both() {
+    for fmu in every_model() {
         let i = fmu.instance(&format!("{}-leftover", fmu.model));
         i.init();
         for _ in 0..5 {

@@ -372,6 +372,13 @@ pub fn controller() -> &'static Fmu {
 pub fn both() -> [&'static Fmu; 2] {
     [plant(), controller()]
 }
+static MOTION: OnceLock<Fmu> = OnceLock::new();
+static GUIDANCE: OnceLock<Fmu> = OnceLock::new();
+/// Every FMU `cargo xtask dist` packs: the two above and the arc experiment's PlanarMotion and
+/// ArcGuidance (docs/arc.md), for the model-independent checks of the layer.
+pub fn every_model() -> [&'static Fmu; 4] {
+    [plant(), controller(), MOTION.get_or_init(|| load("PlanarMotion")), GUIDANCE.get_or_init(|| load("ArcGuidance"))]
+}
 
 impl Fmu {
     pub fn var(&self, name: &str) -> &Var {
