@@ -39,6 +39,7 @@
     <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
     <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -94,6 +95,10 @@
     <ScalarVariable name="theta_end" valueReference="13" causality="parameter" variability="fixed" initial="exact"
       description="End of the arc (Section 6: theta from 0 to pi/2); the reference point stops there">
       <Real unit="rad" start="1.5707963267948966"/></ScalarVariable>
+    <!-- The independent variable (FMI 3.0 requires one; the same value references in both). -->
+    <ScalarVariable name="time" valueReference="14" causality="independent" variability="continuous"
+      description="Simulation time">
+      <Real unit="s"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

@@ -41,6 +41,7 @@
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
     <Unit name="rad/s"><BaseUnit s="-1" rad="1"/></Unit>
     <Unit name="1/(kg.m2)"><BaseUnit kg="-1" m="-2"/></Unit>
+    <Unit name="s"><BaseUnit s="1"/></Unit>
   </UnitDefinitions>
 
   <LogCategories>
@@ -93,6 +94,10 @@
     <ScalarVariable name="k_w" valueReference="12" causality="parameter" variability="fixed" initial="exact"
       description="Yaw acceleration per N.m: 1/0.375 kg.m2, the estimated short-axis inertia (findings.md), as k2 of eq. (26)">
       <Real unit="1/(kg.m2)" start="2.6666666666666665"/></ScalarVariable>
+    <!-- The independent variable (FMI 3.0 requires one; the same value references in both). -->
+    <ScalarVariable name="time" valueReference="13" causality="independent" variability="continuous"
+      description="Simulation time">
+      <Real unit="s"/></ScalarVariable>
   </ModelVariables>
 
   <ModelStructure>

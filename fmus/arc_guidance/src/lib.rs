@@ -1,2 +1,3 @@
-//! ArcGuidance.fmu: the FMI 2.0 CS C ABI for the ArcGuidance model.
+//! ArcGuidance.fmu: the FMI 2.0 and FMI 3.0 Co-Simulation C ABIs for the ArcGuidance model.
 spherical_hsmc::export_fmi2!(spherical_hsmc::models::ArcGuidance);
+spherical_hsmc::export_fmi3!(spherical_hsmc::models::ArcGuidance);
