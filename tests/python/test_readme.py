@@ -69,7 +69,7 @@ def test_readme_lists_every_variable():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) >= 6 and cells[0].startswith("`"):
             rows.setdefault(cells[0].strip("`"), []).append(cells[1:5])
-    for model in ("SphericalRobot", "HsmcController"):
+    for model in ("SphericalRobot", "HsmcController", "PlanarMotion", "ArcGuidance"):
         root = ET.parse(ROOT / "modelDescription" / f"{model}.xml").getroot()
         for v in root.iter("ScalarVariable"):
             e = list(v)[0]
