@@ -49,6 +49,8 @@ def controller_inputs(t):
         "phi_ref": np.full_like(t, np.pi / 6),  # paper Section 6
         "theta_ref": np.full_like(t, np.pi / 3),  # paper Section 6
         "psi_ref": np.full_like(t, np.pi / 2),  # paper Section 6
+        # constant references: their rates and second derivatives (law 3's inputs) are zero
+        **{f"{a}_ref_{d}": np.zeros_like(t) for a in ("phi", "theta", "psi") for d in ("rate", "acc")},
     }
 
 

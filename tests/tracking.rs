@@ -68,3 +68,14 @@ fn law3_tracks_a_yaw_ramp_under_the_current() {
     assert!(e3 < 0.02, "{e3}");
     assert!(other < 0.02, "{other}");
 }
+
+/// With zero reference rates (the paper's set-point scenario) law 3 is law 2 to the bit.
+#[test]
+fn law3_without_reference_rates_is_law2() {
+    let a = Scenario::paper(2, 1e-3, 3.0).run().expect("runs");
+    let b = Scenario::paper(3, 1e-3, 3.0).run().expect("runs");
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.row().map(f64::to_bits), y.row().map(f64::to_bits), "t = {}", x.t);
+    }
+}

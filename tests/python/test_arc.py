@@ -21,8 +21,6 @@ sys.path.insert(0, str(ROOT / "study"))
 import arc  # noqa: E402
 
 
-
-
 @pytest.fixture(scope="module")
 def arc_ssp(fmu_dir):
     p = fmu_dir / "ArcExperiment.ssp"

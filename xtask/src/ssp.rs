@@ -248,19 +248,11 @@ pub fn ssd(plant_md: &str, controller_md: &str) -> Result<String, String> {
     }
 
     let mut x = Xml::new();
-    x.start(
-        "ssd:SystemStructureDescription",
-        &[
-            ("xmlns:ssd", s(NS_SSD)),
-            ("xmlns:ssc", s(NS_SSC)),
-            ("xmlns:ssv", s(NS_SSV)),
-            ("xmlns:osp", s(NS_OSP)),
-            ("xmlns:oms", s(NS_OMS)),
-            ("version", s("1.0")),
-            ("name", s("AttitudeLoop")),
-            ("description", s("Liu (2020): spherical underwater robot, eq. (28), under HsmcController law 2 (docs/law2.md); law 0 is eqs. (50) & (57) as printed")),
-            ("generationTool", s("cargo xtask dist (xtask/src/ssp.rs)")),
-        ],
+    open_ssd(
+        &mut x,
+        "AttitudeLoop",
+        "Liu (2020): spherical underwater robot, eq. (28), under HsmcController law 2 (docs/law2.md); law 0 is eqs. (50) & (57) as printed",
+        "xtask/src/ssp.rs",
     );
     x.start("ssd:System", &[("name", s("AttitudeLoop")), ("description", s("plant <-> controller, 1 ms fixed step"))]);
     x.start("ssd:Elements", &[]);
@@ -314,6 +306,24 @@ pub fn ssd(plant_md: &str, controller_md: &str) -> Result<String, String> {
     default_experiment(&mut x, STOP_TIME);
     x.end(); // SystemStructureDescription
     Ok(x.finish())
+}
+
+/// Opens the root element with the namespaces every master needs (see the module's comment).
+pub(crate) fn open_ssd(x: &mut Xml, name: &str, description: &str, source: &str) {
+    x.start(
+        "ssd:SystemStructureDescription",
+        &[
+            ("xmlns:ssd", s(NS_SSD)),
+            ("xmlns:ssc", s(NS_SSC)),
+            ("xmlns:ssv", s(NS_SSV)),
+            ("xmlns:osp", s(NS_OSP)),
+            ("xmlns:oms", s(NS_OMS)),
+            ("version", s("1.0")),
+            ("name", s(name)),
+            ("description", s(description)),
+            ("generationTool", format!("cargo xtask dist ({source})")),
+        ],
+    );
 }
 
 /// OMSimulator's fixed-step master, the last child of `ssd:System` (see the module's comment).

@@ -6,7 +6,7 @@
 
 use crate::fmu::write_zip;
 use crate::root;
-use crate::ssp::{connectors, default_experiment, find, master_annotation, s, units, variables, Var, Xml, NS_OMS, NS_OSP, NS_SSC, NS_SSD, NS_SSV};
+use crate::ssp::{connectors, default_experiment, find, master_annotation, open_ssd, s, units, variables, Var, Xml, NS_SSD, NS_SSV};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::{Path, PathBuf};
 
@@ -107,19 +107,11 @@ pub fn ssd(mds: &[String; 4]) -> Result<String, String> {
     }
 
     let mut x = Xml::new();
-    x.start(
-        "ssd:SystemStructureDescription",
-        &[
-            ("xmlns:ssd", s(NS_SSD)),
-            ("xmlns:ssc", s(NS_SSC)),
-            ("xmlns:ssv", s(NS_SSV)),
-            ("xmlns:osp", s(NS_OSP)),
-            ("xmlns:oms", s(NS_OMS)),
-            ("version", s("1.0")),
-            ("name", s("ArcExperiment")),
-            ("description", s("Liu (2020) Section 6, Figs. 8-11: the quarter arc under a current, with the project's guidance and motion models (docs/arc.md)")),
-            ("generationTool", s("cargo xtask dist (xtask/src/ssp_arc.rs)")),
-        ],
+    open_ssd(
+        &mut x,
+        "ArcExperiment",
+        "Liu (2020) Section 6, Figs. 8-11: the quarter arc under a current, with the project's guidance and motion models (docs/arc.md)",
+        "xtask/src/ssp_arc.rs",
     );
     x.start("ssd:System", &[("name", s("ArcExperiment")), ("description", s("guidance -> controller <-> plant <-> motion, 1 ms fixed step"))]);
     x.start("ssd:Elements", &[]);
