@@ -10,8 +10,8 @@
 //!
 //! so that HOLD becomes w_u' = a_ref,u + k_p eps_u + k_hold (w_ref,u - w_u): a PD on the error
 //! with the reference's acceleration fed forward. Nothing else of law 2 changes: the modes, the
-//! roll and across-u parts and the re-planning are law 2's; outside HOLD and with zero reference
-//! rates law 3 is law 2 to the bit. Only the part of the reference's motion along u is fed
+//! roll and across-u parts and the re-planning are law 2's; outside HOLD, and whenever the reference
+//! rates are zero, law 3 is law 2 to the bit. Only the part of the reference's motion along u is fed
 //! forward: a reference turning about a fixed axis is followed once u lies on that axis (law 2's
 //! ORIENT puts it there when the error grows along it), any across-u part is left to law 2.
 //!

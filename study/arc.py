@@ -46,7 +46,8 @@ COLUMNS = [
     ("heading_ref", "guidance", "heading_ref"),
 ]
 #: Also read, for the report: the controller's own reference (the LOS heading) and the current.
-EXTRA = [("psi_ref", "guidance", "psi_ref"), ("tau_w", "motion", "tau_w"), ("theta", "plant", "theta"), ("phi", "plant", "phi")]
+EXTRA = [("psi_ref", "guidance", "psi_ref"), ("tau_w", "motion", "tau_w"), ("theta", "plant", "theta"), ("phi", "plant", "phi"),
+         ("tau1", "controller", "tau1"), ("tau2", "controller", "tau2")]
 
 
 def ssd_info(ssp):
@@ -96,6 +97,8 @@ def metrics(r):
         "radius_mean": float(rho.mean()),
         "tilt": float(np.max(np.hypot(r["phi"], r["theta"]))),
         "end_heading": float(r["heading"][-1]),
+        "tau1": float(np.max(np.abs(r["tau1"]))),
+        "tau2": float(np.max(np.abs(r["tau2"]))),
         "t_end": float(r["time"][-1]),
     }
 
@@ -170,7 +173,8 @@ def report(m, figs, path):
         f"{m['radius_min']:.4f} .. {m['radius_max']:.4f} m (mean {m['radius_mean']:.4f}) | {'holds' if radius_ok else 'does not hold'} |",
         "",
         f"Also measured: the heading against the controller's own (line-of-sight) reference: at most {m['heading_los']:.4f} rad;",
-        f"roll and pitch stay within {m['tilt']:.2e} rad of level; the heading at the end is {m['end_heading']:.4f} rad (pi/2 = {math.pi / 2:.4f}).",
+        f"roll and pitch stay within {m['tilt']:.2e} rad of level; the heading at the end is {m['end_heading']:.4f} rad (pi/2 = {math.pi / 2:.4f});",
+        f"the torques peak at abs(tau1) = {m['tau1']:.3g} N.m and abs(tau2) = {m['tau2']:.3g} N.m (limits 5 and 10 N.m).",
         "",
         "The verdicts hold for this model only: with a sphere's real translational dynamics (added mass,",
         "quadratic drag, no side force) a 0.5 m arc needs the thrust pointed far inside the tangent",

@@ -20,9 +20,14 @@ fn run(law: i32, disturbance: fn(f64) -> [f64; 3]) -> Vec<Sample> {
     s.controller[cv::phi_ref] = 0.0;
     s.controller[cv::theta_ref] = 0.0;
     s.controller[cv::psi_ref] = 0.0;
+    // the estimated motor limits (findings.md): the XML's defaults are unlimited
+    s.controller[cv::tau1_max] = 5.0;
+    s.controller[cv::tau2_max] = 10.0;
     s.reference = Some(ramp);
     s.disturbance = disturbance;
-    s.run().expect("runs")
+    let out = s.run().expect("runs");
+    assert!(out.iter().all(|x| x.u.tau1.abs() <= 5.0 && x.u.tau2.abs() <= 10.0));
+    out
 }
 
 /// Largest |psi - psi_ref| after the ramp's start transient (1 s) and largest |phi|, |theta|.

@@ -40,7 +40,7 @@ def _ramp(plant_fmu, controller_fmu, law):
     plant, ctrl = Unit(plant_fmu, "plant"), Unit(controller_fmu, "controller")
     try:
         for u, start in ((plant, {"phi0": 0.0, "theta0": 0.0, "psi0": 0.0, "alpha0": math.pi / 2}),
-                         (ctrl, {"law": law, "phi_ref": 0.0, "theta_ref": 0.0, "psi_ref": 0.0})):
+                         (ctrl, {"law": law, "phi_ref": 0.0, "theta_ref": 0.0, "psi_ref": 0.0, "tau1_max": 5.0, "tau2_max": 10.0})):
             u.fmu.setupExperiment(startTime=0.0)
             u.set_start(start)
             u.fmu.enterInitializationMode()
@@ -114,6 +114,7 @@ def test_the_arc_ssp_runs_to_the_end_and_follows_the_arc(arc_runs, master):
     assert m["x"] < 0.0025 and m["y"] < 0.005, m
     assert 0.495 < m["radius_min"] and m["radius_max"] < 0.5005, m
     assert m["tilt"] < 1e-9, m
+    assert m["tau1"] <= 5.0 and m["tau2"] <= 10.0, m  # the bound limits
     # it ends at the arc's end, (0.5, 0), heading pi/2
     assert r["x"][-1] == pytest.approx(0.5, abs=0.005) and r["y"][-1] == pytest.approx(0.0, abs=0.01)
     assert r["heading"][-1] == pytest.approx(math.pi / 2, abs=0.03)

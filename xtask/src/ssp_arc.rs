@@ -49,7 +49,7 @@ enum Value {
 
 /// The bindings (docs/arc.md, section 5): the plant starts level at rest at heading 0 with the
 /// sleeve at alpha = pi/2, so that u, where tau2 pushes, lies on the body z axis, the heading
-/// axis; the controller runs law 3. Guidance and motion keep their XML defaults.
+/// axis; the controller runs law 3 under |tau1| <= 5, |tau2| <= 10 N.m. Guidance and motion keep their XML defaults.
 fn bindings(component: &str) -> Vec<(&'static str, Value)> {
     match component {
         "plant" => vec![
@@ -58,7 +58,8 @@ fn bindings(component: &str) -> Vec<(&'static str, Value)> {
             ("psi0", Value::Real(0.0, "rad")),
             ("alpha0", Value::Real(FRAC_PI_2, "rad")),
         ],
-        "controller" => vec![("law", Value::Integer(3))],
+        // the estimated motor limits (findings.md, estimates): the XML's defaults are unlimited
+        "controller" => vec![("law", Value::Integer(3)), ("tau1_max", Value::Real(5.0, "N.m")), ("tau2_max", Value::Real(10.0, "N.m"))],
         _ => vec![],
     }
 }
