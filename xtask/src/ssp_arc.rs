@@ -6,7 +6,7 @@
 
 use crate::fmu::write_zip;
 use crate::root;
-use crate::ssp::{connectors, default_experiment, find, master_annotation, open_ssd, s, units, variables, Var, Xml, NS_SSD, NS_SSV};
+use crate::ssp::{connectors, default_experiment, find, master_annotation, open_ssd, s, units, variables, Var, Xml};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::{Path, PathBuf};
 
@@ -181,6 +181,7 @@ pub fn write(fmu_dir: &Path) -> Result<PathBuf, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::ssp::{NS_SSD, NS_SSV};
 
     fn mds() -> [String; 4] {
         COMPONENTS.map(|(_, m)| std::fs::read_to_string(root().join("modelDescription").join(format!("{m}.xml"))).unwrap())
