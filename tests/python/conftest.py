@@ -18,6 +18,15 @@ def _dir(var, default):
     return d
 
 
+def packed(fmu_dir, name):
+    """The path of an archive `cargo xtask dist` writes into fmu_dir (an FMU or an SSP); fails the
+    test, saying so, if it is missing."""
+    p = fmu_dir / name
+    if not p.is_file():
+        pytest.fail(f"{p} is missing: `cargo xtask dist` writes it")
+    return str(p)
+
+
 @pytest.fixture(scope="session")
 def fmu_dir():
     return _dir("FMU_DIR", "fmu")

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import ssp_masters as M
+from conftest import packed
 from cosim import PLANT_TO_CONTROLLER, Unit
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -23,10 +24,7 @@ import arc  # noqa: E402
 
 @pytest.fixture(scope="module")
 def arc_ssp(fmu_dir):
-    p = fmu_dir / "ArcExperiment.ssp"
-    if not p.is_file():
-        pytest.fail(f"{p} is missing: `cargo xtask dist` writes it")
-    return str(p)
+    return packed(fmu_dir, "ArcExperiment.ssp")
 
 
 # --------------------------------------------------------------------------- the ramp, through the FMUs

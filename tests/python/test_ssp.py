@@ -33,6 +33,7 @@ import pytest
 from lxml import etree
 
 import ssp_masters as M
+from conftest import packed
 from cosim import CONTROLLER_TO_PLANT, PLANT_TO_CONTROLLER, closed_loop
 
 #: Same binaries and the same floating-point operations in the same order: only round-off could
@@ -47,10 +48,7 @@ OTHER_TARGET = {"phi_ref": 0.3, "theta_ref": 0.9, "psi_ref": 1.2}
 
 @pytest.fixture(scope="session")
 def ssp(fmu_dir):
-    p = fmu_dir / "AttitudeLoop.ssp"
-    if not p.is_file():
-        pytest.fail(f"{p} is missing: `cargo xtask dist` writes it")
-    return str(p)
+    return packed(fmu_dir, "AttitudeLoop.ssp")
 
 
 def _edited_copy(ssp, out, edit):
