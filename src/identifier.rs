@@ -41,11 +41,17 @@ pub struct Config {
     pub n_freq: usize,
     /// Largest share of a channel's variance a kept fit may leave unexplained.
     pub max_unexplained: f64,
+    /// (L20) A block is a sample only if the torques explain at most this mean acceleration
+    /// [rad/s2] over it: k1, k2 may be 10 % off (issue 5 (c)), so a block of large torques (the
+    /// approach) would put a tenth of them into the sample as a disturbance.
+    pub max_explained: f64,
 }
 
 impl Default for Config {
     fn default() -> Self {
-        Config { block: 0.02, window: 4.0, min_window: 2.0, refit: 0.2, f_min: 0.05, f_max: 2.2, n_freq: 80, max_unexplained: 0.7 }
+        // block: one period of law 2's dither (2 pi / 45 rad/s, (L18)), so that the dither's torques,
+        // whatever k1, k2's errors make of them, average out of every sample
+        Config { block: TAU / 45.0, window: 4.0, min_window: 2.0, refit: 0.2, f_min: 0.05, f_max: 2.2, n_freq: 80, max_unexplained: 0.7, max_explained: 2.0 }
     }
 }
 
@@ -193,7 +199,10 @@ impl Identifier {
                     w[j] = (rates[j] - self.block_rates[j] - self.explained[j]) / tt;
                 }
                 let d = disturbance_from_rates(m.phi, m.theta, &w);
-                self.samples.push_back([self.block_start + 0.5 * tt, d[0], d[1], d[2]]);
+                let explained = self.explained.iter().map(|e| e * e).sum::<f64>().sqrt() / tt;
+                if explained <= cfg.max_explained {
+                    self.samples.push_back([self.block_start + 0.5 * tt, d[0], d[1], d[2]]);
+                }
                 while self.samples.front().is_some_and(|s| s[0] < time - cfg.window) {
                     self.samples.pop_front();
                 }
@@ -342,8 +351,12 @@ mod tests {
         // rounding, which a sinusoid may fit, with an amplitude of 1e-14)
         let id = run(|t| [0.2 + 0.01 * (37.0 * t).sin(), 0.05 * t, -0.3 + 0.01 * (53.0 * t).sin()], 1e-3, 6.0);
         let p = id.prediction(6.0).expect("a fit after 6 s");
-        assert_eq!(p.d[0].omega, 0.0, "{:?}", p.d[0]);
-        assert_eq!(p.d[2].omega, 0.0, "{:?}", p.d[2]);
+        // a block lasts one dither period (0.14 s), so the fast noise is sampled at 7.2 Hz and
+        // aliases, attenuated by the block's average, into the band: a fit may be made of it,
+        // never of the bias (0.2 and -0.3 against the noise's 0.01)
+        for j in [0, 2] {
+            assert!(p.d[j].omega == 0.0 || p.d[j].a.hypot(p.d[j].b) < 0.01, "{:?}", p.d[j]);
+        }
         // a ramp over 4 s is well fitted by the slowest sinusoids; it must at least stay slow
         assert!(p.d[1].omega < TAU * 0.2, "{:?}", p.d[1]);
     }
@@ -355,9 +368,10 @@ mod tests {
         assert!(id.prediction(1.9).is_none());
         let id = run(|t| [0.0, 0.1 * (3.0 * t).sin(), 0.0], 1e-3, 20.0);
         assert!(id.len() as f64 <= cfg.window / cfg.block + 1.0, "{}", id.len());
-        // at 50 ms steps a block is one step
+        // a block is a whole number of steps: at 50 ms, 3 steps (0.15 s, the first multiple of
+        // the step at least one dither period long)
         let id = run(|t| [0.0, 0.1 * (3.0 * t).sin(), 0.0], 0.05, 20.0);
-        assert!(id.len() as f64 <= cfg.window / 0.05 + 1.0 && id.len() >= 79, "{}", id.len());
+        assert!(id.len() as f64 <= cfg.window / 0.15 + 1.0 && id.len() >= 26, "{}", id.len());
         assert!((id.prediction(20.0).unwrap().d[1].omega - 3.0).abs() < 0.1);
     }
 

@@ -109,6 +109,11 @@ pub struct Params {
     /// across u into the dither's demand: 1 = all, 0 = feedback only, the default (fed forward,
     /// the identifier's fits of the k1, k2 errors cost undisturbed runs; docs/law2.md, (L24)).
     pub hold_ff: f64,
+    /// (L25) The dither's cap grows above dither_acc to what the fought components need,
+    /// dither_need_gain times the A that would cancel their peak push across u, up to
+    /// dither_acc_max [rad/s2] (0: the cap stays dither_acc).
+    pub dither_acc_max: f64,
+    pub dither_need_gain: f64,
     /// The longest communication step [s] the gains are made for (L19); above it they are
     /// stretched in time by h_design / h.
     pub h_design: f64,
@@ -166,6 +171,8 @@ impl Default for Params {
             dither_off: 0.002 * 17.0 / 7.0,
             swing_gate: 0.015,
             hold_ff: 0.0,
+            dither_acc_max: 25.0,
+            dither_need_gain: 2.0,
             h_design: 0.01,
         }
     }
@@ -285,6 +292,7 @@ impl Params {
             hold_kd_roll: self.hold_kd_roll * f,
             dither_w: self.dither_w * f,
             dither_acc: self.dither_acc * f * f,
+            dither_acc_max: self.dither_acc_max * f * f,
             ..*self
         }
     }
@@ -303,15 +311,16 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
 }
 
 /// (L23) The forced swing across the unit vector v = (-s0, c0) of the body y-z plane, and its
-/// rate, of every identified component small enough to be followed: a component
+/// rate, of the identified components, as far as it can be followed: a component
 /// d_i = a sin(w t) + b cos(w t) moves the body rates along m_i = eq. (31)'s map of e_i, so the tilt
 /// across v swings by (v . m_i) d_i / w^2 with rate (v . m_i) d_i' / w^2 (up to the signs of the
-/// tilt vector, eps' ~ -w_yz). A component whose swing would exceed `gate` is fought instead:
-/// (L24) its acceleration across v now, (v . m_i) d_i, is the third result, for the dither to
-/// cancel.
-fn forced_swing(seen: Option<&Prediction>, x: &Measurement, (s0, c0): (f64, f64), gate: f64) -> (f64, f64, f64) {
-    let (mut xf, mut vf, mut ff) = (0.0, 0.0, 0.0);
-    let Some(pd) = seen else { return (xf, vf, ff) };
+/// tilt vector, eps' ~ -w_yz). A component whose swing S would exceed `gate` is followed by the
+/// share gate / S only, a swing of `gate`, and the rest is fought: (L24) its acceleration across v
+/// now, (1 - gate / S) (v . m_i) d_i, is the third result, and (L25) its peak, summed over the
+/// fought components, the fourth: what the dither must push across u.
+fn forced_swing(seen: Option<&Prediction>, x: &Measurement, (s0, c0): (f64, f64), gate: f64) -> (f64, f64, f64, f64) {
+    let (mut xf, mut vf, mut ff, mut need) = (0.0, 0.0, 0.0, 0.0);
+    let Some(pd) = seen else { return (xf, vf, ff, need) };
     for (i, d) in pd.d.iter().enumerate() {
         if d.omega.is_nan() || d.omega <= 0.0 {
             continue;
@@ -322,14 +331,14 @@ fn forced_swing(seen: Option<&Prediction>, x: &Measurement, (s0, c0): (f64, f64)
         let proj = -s0 * m[1] + c0 * m[2];
         let w2 = d.omega * d.omega;
         let (sn, cs) = (d.omega * pd.time).sin_cos();
-        if (d.a * d.a + d.b * d.b).sqrt() * proj.abs() / w2 < gate {
-            xf += proj * (d.a * sn + d.b * cs) / w2;
-            vf += proj * (d.a * cs - d.b * sn) / d.omega;
-        } else {
-            ff += proj * (d.a * sn + d.b * cs);
-        }
+        let push = (d.a * d.a + d.b * d.b).sqrt() * proj.abs(); // peak push across v
+        let share = if push < gate * w2 { 1.0 } else { gate * w2 / push }; // followed share
+        xf += share * proj * (d.a * sn + d.b * cs) / w2;
+        vf += share * proj * (d.a * cs - d.b * sn) / d.omega;
+        ff += (1.0 - share) * proj * (d.a * sn + d.b * cs);
+        need += (1.0 - share) * push;
     }
-    (xf, vf, ff)
+    (xf, vf, ff, need)
 }
 
 /// [`step`] with the parameters for this h.
@@ -526,7 +535,7 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // The demand across v is slow against the dither. (L23) It holds the tilt across v on
             // the identified disturbance's forced swing, not on zero: one push fewer.
             let (s0, c0) = (al + kap1 * chi).sin_cos();
-            let (xf, vf, ff) = forced_swing(seen, x, (s0, c0), pr.swing_gate);
+            let (xf, vf, ff, need) = forced_swing(seen, x, (s0, c0), pr.swing_gate);
             let (p_perp, d_perp) = (pr.hold_kp_across * (-ey * s0 + ez * c0 - xf), pr.hold_kd_across * (-q * s0 + r * c0 + vf));
             // (L24) the fought components' push across v is cancelled, not left to the PD: eps_v''
             // = -(push across v) - (v . w), so the push asked for is the PD minus ff
@@ -542,14 +551,17 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // up with |A| to b_max: dither_roll, or less where 70 % of the roll budget (L8) cannot swing it.
             let b_max = pr.dither_roll.min(0.7 * a_rl / (pr.dither_w * pr.dither_w));
             let turn = (kap1 - 1.0).abs() * b_max; // |kappa| b_max
-            let ramp = pr.dither_gate * pr.dither_acc;
+            // (L25) the cap: dither_acc, or what the fought components need (dither_need_gain times
+            // the A that cancels their peak push), up to dither_acc_max; dither_acc = 0: no dither
+            let cap = if turn > 0.0 && pr.dither_acc > 0.0 { pr.dither_acc.max(pr.dither_acc_max.min(2.0 * pr.dither_need_gain * need / turn)) } else { pr.dither_acc };
+            let ramp = pr.dither_gate * cap;
             if a_perp.abs() > pr.dither_on {
                 n.dither = 1;
             } else if p_perp.abs().max(d_perp.abs()) < pr.dither_off {
                 n.dither = 0;
             }
             let (a_dith, share) = if n.dither == 1 && turn > 0.0 && ramp > 0.0 {
-                let a = (2.0 * a_perp / turn).clamp(-pr.dither_acc, pr.dither_acc);
+                let a = (2.0 * a_perp / turn).clamp(-cap, cap);
                 (a, ((a.abs() - 2.0 * pr.dither_off / turn) / ramp).clamp(0.0, 1.0))
             } else {
                 (0.0, 0.0) // off, or no roll budget: nothing to push with

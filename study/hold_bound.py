@@ -10,7 +10,7 @@ The model (docs/law2-research.md, section R3): near the target the error is a sm
 frame, e'' = a + w(t), w the disturbance of eq. (31) mapped to the body rates at the target
 attitude; the roll acceleration and the acceleration along u are free (tau1 and tau2 have two
 orders of magnitude more than any w needs), the acceleration across u is bounded by `authority`
-(what law 2's in-phase dither (L18) pushes at its default cap: |kappa| A b / 2 = 0.051 rad/s2; 0:
+(what law 2's in-phase dither (L18) pushes at its base cap, dither_acc = 10 (it grows to 25 where (L25) finds a slow push): |kappa| A b / 2 = 0.051 rad/s2; 0:
 none). u's angle in the y-z plane is beta(t) = b0 + c0 (t - t0) + (2 k4/k1) int int w1 (F2, F4:
 holding the roll against w1 spins the sleeve) + (1 + kappa) e_x (a roll offset inside the band
 turns u: the static steering, linearised about the push that cancels w along u), b0 the aim
@@ -71,7 +71,7 @@ def sinusoid_push(push, roll):
     return ACROSS_PER_PRODUCT * push * roll / 2
 
 
-LAW2_DITHER = sinusoid_push(10.0, 0.006)  # law 2's default cap and roll (src/law2.rs, (L18)): 0.051 rad/s2
+LAW2_DITHER = sinusoid_push(10.0, 0.006)  # law 2's base cap and roll (src/law2.rs, (L18)): 0.051 rad/s2
 # Waveform-free: |kappa <phi a_u>| <= |kappa| b k2 tau2max and |kappa <p' s>| <= |kappa| s k1 tau1max
 # (the Monte Carlo's limits).
 PUSH_PER_SWING = ACROSS_PER_PRODUCT * mc.K1 * mc.TAU1_MAX  # 1/s2: 31.5
@@ -324,7 +324,7 @@ def main(argv=None):
     ap.add_argument("--end", type=float, default=END,
                     help=f"end of every window [s] (default {END:g}, the Monte Carlo's run; later: a hold that must last)")
     ap.add_argument("--authority", type=float, default=round(LAW2_DITHER, 4),
-                    help="bound on the acceleration across u [rad/s2] (default: law 2's dither at its default cap)")
+                    help="bound on the acceleration across u [rad/s2] (default: law 2's dither at its base cap)")
     ap.add_argument("--dither", action="store_true",
                     help="buy the authority across u with band, as a roll/push dither does, instead of --authority")
     ap.add_argument("--disturbance-scale", type=float, default=1.0)

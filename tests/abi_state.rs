@@ -469,9 +469,11 @@ fn a_restored_state_brings_back_its_parameters_into_the_law() {
     }
 }
 
-/// Law 2's disturbance identifier (src/identifier.rs) keeps a window of samples that grows to 4 s:
-/// a state taken after its first fits carries the window (the buffer is kilobytes longer than at
-/// the start), restores in a fresh instance and continues bit-identically through further fits.
+/// Law 2's disturbance identifier (src/identifier.rs) keeps a window of samples that grows to 4 s
+/// (at most 31 blocks of one dither period, 32 bytes each; blocks of the approach's large torques
+/// are left out): a state taken after its first fits carries the window (the buffer is at least
+/// ten samples longer than at the start), restores in a fresh instance and continues
+/// bit-identically through further fits.
 #[test]
 fn law2_identifier_window_round_trips() {
     let law2 = |_: &Instance, c: &Instance| {
@@ -480,10 +482,10 @@ fn law2_identifier_window_round_trips() {
     let mut l = Loop::with("identifier", law2);
     let _ = l.run(10, H);
     let early = serialized(&l.ctrl).len();
-    let _ = l.run(2990, H); // 3 s: the identifier has fitted 6 times
+    let _ = l.run(5990, H); // 6 s: the identifier has fitted, once per 0.2 s
     let t = l.t;
     let (bp, bc) = (serialized(&l.plant), serialized(&l.ctrl));
-    assert!(bc.len() > early + 4000, "the window is in the state: {} bytes, {early} at the start", bc.len());
+    assert!(bc.len() > early + 10 * 32, "the window is in the state: {} bytes, {early} at the start", bc.len());
     let first = l.run(600, H); // three more fits
     let mut l2 = Loop::with("identifier-2", law2);
     let (mut sp, mut sc) = l2.restore(&bp, &bc, t);

@@ -250,18 +250,25 @@ fn a_closed_gate_is_law_2_without_the_identifier() {
     assert!(open.iter().zip(&got).any(|(a, b)| a.u.tau2 != b.u.tau2));
 }
 
-/// (L24) A slow disturbance across u whose swing is too large to follow (d3 = 0.05 rad/s2 at
-/// 0.25 Hz: 20 mrad, above the 15 mrad gate) is fought; fed forward from the identifier, the dither
-/// cancels it instead of leaving it to the across-u PD, and the error over the last 2 s of 10 s is
-/// smaller: measured 15.0 against 20.1 mrad at 1 ms (the run without leaves the band), 6.9 against
-/// 7.1 mrad at 10 ms.
+/// (L23)-(L25) A slow disturbance across u whose swing is too large to follow whole: HOLD follows
+/// the 15 mrad of it that fit and fights the rest with a dither sized from the identified push.
+/// d3 = 0.05 rad/s2 at 0.25 Hz (a 20 mrad swing): over the last 2 s of 10 s the error stays in the
+/// 0.02 rad band at 1 ms and 10 ms (measured 13.5 and 13.6 mrad; 20.1 at 1 ms, out of the band,
+/// when a component above the gate was fought whole). d3 = 0.1 rad/s2 at 0.3 Hz (28 mrad) at 1 ms:
+/// after one touch-up (2.1 s out of HOLD) held at 14.2 mrad; with the dither's cap held at
+/// dither_acc (dither_acc_max = 0) the error over the last 2 s is 2.7 rad: it never holds. Feeding the fought part forward (L24) gains nothing here (13.9 and
+/// 14.5 mrad), which is why it stays off.
 #[test]
-fn the_hold_feeds_an_identified_push_it_fights_forward() {
-    for (h, gain) in [(1e-3, 0.8), (1e-2, 1.0)] {
-        let (fed, left) = swing_run_with(Params { hold_ff: 1.0, ..params() }, 0.05, 0.25, h, 10.0);
-        let (pd_only, _) = swing_run_with(Params { hold_ff: 0.0, ..params() }, 0.05, 0.25, h, 10.0);
-        eprintln!("h = {h}: fed forward {fed:.4} rad, feedback only {pd_only:.4} rad");
+fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
+    for h in [1e-3, 1e-2] {
+        let (err, left) = swing_run_with(params(), 0.05, 0.25, h, 10.0);
+        eprintln!("h = {h}: {err:.4} rad");
         assert_eq!(left, 0, "h = {h}: left HOLD");
-        assert!(fed < gain * pd_only, "h = {h}: {fed} fed forward, {pd_only} without");
+        assert!(err < 0.02, "h = {h}: {err} rad, out of the band");
     }
+    let (sized, _) = swing_run_with(params(), 0.1, 0.3, 1e-3, 10.0);
+    let (capped, _) = swing_run_with(Params { dither_acc_max: 0.0, ..params() }, 0.1, 0.3, 1e-3, 10.0);
+    eprintln!("0.1 rad/s2 at 0.3 Hz: sized {sized:.4} rad, cap at dither_acc {capped:.4} rad");
+    assert!(sized < 0.02, "{sized} rad with the sized dither");
+    assert!(capped > 0.02, "the cap at dither_acc held it too ({capped} rad): the test shows nothing");
 }

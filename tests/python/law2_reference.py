@@ -92,6 +92,8 @@ class Params:
         self.dither_off = 0.002 * 17.0 / 7.0  # rad/s^2: ... and stops below this one
         self.swing_gate = 0.015    # rad: (L23) largest identified forced swing HOLD follows; 0 = none
         self.hold_ff = 0.0         # (L24) share of the fought components fed forward across u (off: docs/law2.md)
+        self.dither_acc_max = 25.0  # rad/s^2: (L25) the largest cap the fought components' need may ask for
+        self.dither_need_gain = 2.0  # (L25) the cap: this times the A that cancels their peak push
         self.h_design = 0.01       # s: longest step the gains are made for (L19)
         for k, v in kw.items():
             if not hasattr(self, k):
@@ -107,7 +109,7 @@ class Params:
         q = Params(**vars(self))
         for k in ("c_t", "c_a", "c_r", "c_m", "k_s", "k_hold", "rate_w", "obs_w", "hold_kd_roll", "dither_w"):
             setattr(q, k, getattr(self, k) * f)
-        for k in ("roll_kp", "hold_kp_roll", "dither_acc"):
+        for k in ("roll_kp", "hold_kp_roll", "dither_acc", "dither_acc_max"):
             setattr(q, k, getattr(self, k) * f * f)
         return q
 
@@ -201,7 +203,7 @@ def disturbance_from_rates(phi, th, w):
 
 class IdConfig:
     """(L20)-(L22) the identifier's settings (s, Hz)."""
-    block = 0.02
+    block = TWO_PI / 45.0  # one period of the dither (L18): its torques average out of a sample
     window = 4.0
     min_window = 2.0
     refit = 0.2
@@ -209,6 +211,7 @@ class IdConfig:
     f_max = 2.2
     n_freq = 80
     max_unexplained = 0.7
+    max_explained = 2.0  # rad/s2: (L20) blocks where the torques explain more are not samples
 
 
 def det3(m):
@@ -265,7 +268,8 @@ class Identifier:
             if tt >= cfg.block - 1e-9:
                 w = [(rates[j] - self.block_rates[j] - self.explained[j]) / tt for j in range(3)]
                 d = disturbance_from_rates(inp["phi"], inp["theta"], w)
-                self.samples.append((self.block_start + 0.5 * tt, d[0], d[1], d[2]))
+                if math.sqrt(sum(e * e for e in self.explained)) / tt <= cfg.max_explained:
+                    self.samples.append((self.block_start + 0.5 * tt, d[0], d[1], d[2]))
                 while self.samples and self.samples[0][0] < time - cfg.window:
                     self.samples.pop(0)
                 self._open(time, rates)
@@ -330,11 +334,12 @@ class Identifier:
 
 
 def forced_swing(seen, inp, s0, c0, gate):
-    """(L23) the identified forced swing across v = (-s0, c0) and its rate, components above
-    `gate` left out; (L24) their acceleration across v now, the third result."""
-    xf = 0.0; vf = 0.0; ff = 0.0
+    """(L23) the identified forced swing across v = (-s0, c0) and its rate, each component
+    followed by the share whose swing fits in `gate`; (L24) the rest's acceleration across v now,
+    the third result; (L25) the rest's peak push across v, summed, the fourth."""
+    xf = 0.0; vf = 0.0; ff = 0.0; need = 0.0
     if seen is None:
-        return xf, vf, ff
+        return xf, vf, ff, need
     time, comps = seen
     for i, (a, b, om) in enumerate(comps):
         if not om > 0.0:
@@ -344,12 +349,13 @@ def forced_swing(seen, inp, s0, c0, gate):
         proj = -s0 * m[1] + c0 * m[2]
         w2 = om * om
         sn = math.sin(om * time); cs = math.cos(om * time)
-        if math.sqrt(a * a + b * b) * abs(proj) / w2 < gate:
-            xf += proj * (a * sn + b * cs) / w2
-            vf += proj * (a * cs - b * sn) / om
-        else:
-            ff += proj * (a * sn + b * cs)
-    return xf, vf, ff
+        push = math.sqrt(a * a + b * b) * abs(proj)
+        share = 1.0 if push < gate * w2 else gate * w2 / push
+        xf += share * proj * (a * sn + b * cs) / w2
+        vf += share * proj * (a * cs - b * sn) / om
+        ff += (1.0 - share) * proj * (a * sn + b * cs)
+        need += (1.0 - share) * push
+    return xf, vf, ff, need
 
 
 def step(P, st, inp, h, seen=None):
@@ -552,7 +558,7 @@ def step(P, st, inp, h, seen=None):
         e_a = ah - n.alpha_d
         s0 = math.sin(al + kap1 * chi); c0 = math.cos(al + kap1 * chi)
         # (L23) the tilt across v is held on the identified disturbance's forced swing
-        xf, vf, ff = forced_swing(seen, inp, s0, c0, P.swing_gate)
+        xf, vf, ff, need = forced_swing(seen, inp, s0, c0, P.swing_gate)
         p_perp = P.hold_kp_across * (-ey * s0 + ez * c0 - xf)
         d_perp = P.hold_kd_across * (-q * s0 + r * c0 + vf)
         a_perp = p_perp - d_perp - P.hold_ff * ff  # (L24) the fought components cancelled
@@ -562,13 +568,15 @@ def step(P, st, inp, h, seen=None):
         # the along-u swing tilted)
         b_max = min(P.dither_roll, 0.7 * A_r / (P.dither_w * P.dither_w))  # within the roll budget
         turn = abs(kap1 - 1.0) * b_max  # |kappa| b_max
-        ramp = P.dither_gate * P.dither_acc
+        # (L25) the cap: dither_acc, or what the fought components need, up to dither_acc_max
+        cap = max(P.dither_acc, min(P.dither_acc_max, 2.0 * P.dither_need_gain * need / turn)) if turn > 0.0 and P.dither_acc > 0.0 else P.dither_acc
+        ramp = P.dither_gate * cap
         if abs(a_perp) > P.dither_on:       # hysteresis: start above dither_on, stop when the tilt
             n.dither = 1                    # across u and its rate are both below dither_off
         elif max(abs(p_perp), abs(d_perp)) < P.dither_off:
             n.dither = 0
         if n.dither == 1 and turn > 0.0 and ramp > 0.0:
-            a_dith = clamp(2.0 * a_perp / turn, -P.dither_acc, P.dither_acc)
+            a_dith = clamp(2.0 * a_perp / turn, -cap, cap)
             share = clamp((abs(a_dith) - 2.0 * P.dither_off / turn) / ramp, 0.0, 1.0)
         else:
             a_dith, share = 0.0, 0.0       # off, or no roll budget: nothing to push with

@@ -18,7 +18,7 @@ pub struct Options {
     /// End of every window [s]: the Monte Carlo's 10 s, or later for a hold that must last.
     #[arg(long, default_value_t = 10.0)]
     end: f64,
-    /// Bound on the acceleration across u [rad/s2] (default: law 2's dither at its default cap, |kappa| A b / 2).
+    /// Bound on the acceleration across u [rad/s2] (default: law 2's dither at its base cap, |kappa| A b / 2).
     #[arg(long, default_value_t = 0.051)]
     authority: f64,
     /// Buy the authority across u with band, as a roll/push dither does, instead of --authority.
