@@ -191,7 +191,7 @@
       <Real unit="rad/s2" start="10" min="0"/></ScalarVariable>
     <ScalarVariable name="law2_swing_gate" valueReference="45" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: HOLD follows the forced swing across u of each disturbance component its identifier has found, up to this size (L20)-(L23); of a larger one, the share that fits; the rest is fought (L23), (L25). 0 = follow none (no identifier)">
-      <Real unit="rad" start="0.015" min="0"/></ScalarVariable>
+      <Real unit="rad" start="0.008" min="0"/></ScalarVariable>
     <!-- The independent variable (FMI 3.0 requires one; the same value references in both). -->
     <ScalarVariable name="time" valueReference="46" causality="independent" variability="continuous"
       description="Simulation time">

@@ -49,9 +49,9 @@ pub struct Config {
 
 impl Default for Config {
     fn default() -> Self {
-        // block: one period of law 2's dither (2 pi / 45 rad/s, (L18)), so that the dither's torques,
+        // block: one period of law 2's dither ((L18), 45 rad/s), so that the dither's torques,
         // whatever k1, k2's errors make of them, average out of every sample
-        Config { block: TAU / 45.0, window: 4.0, min_window: 2.0, refit: 0.2, f_min: 0.05, f_max: 2.2, n_freq: 80, max_unexplained: 0.7, max_explained: 2.0 }
+        Config { block: TAU / crate::law2::DITHER_W, window: 4.0, min_window: 2.0, refit: 0.2, f_min: 0.05, f_max: 2.2, n_freq: 80, max_unexplained: 0.7, max_explained: 2.0 }
     }
 }
 

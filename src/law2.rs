@@ -28,6 +28,10 @@ pub const MODE_MOVE: i32 = 1;
 pub const MODE_ROLL: i32 = 2;
 pub const MODE_HOLD: i32 = 3;
 
+/// The dither's angular frequency [rad/s] by default (L18); the identifier's blocks last one of its
+/// periods (L20).
+pub const DITHER_W: f64 = 45.0;
+
 /// The law's parameters (rad, s, N.m). Defaults: docs/law2.md, section 5.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -114,6 +118,8 @@ pub struct Params {
     /// dither_acc_max [rad/s2] (0: the cap stays dither_acc).
     pub dither_acc_max: f64,
     pub dither_need_gain: f64,
+    /// (L18) Share of the roll budget k1 tau1max the dither's roll acceleration b w^2 may take.
+    pub dither_roll_share: f64,
     /// The longest communication step [s] the gains are made for (L19); above it they are
     /// stretched in time by h_design / h.
     pub h_design: f64,
@@ -163,16 +169,17 @@ impl Default for Params {
             // thresholds were 0.70/1.70 of what they did; the factor keeps the loop as it was
             hold_kp_across: 4.0 * 17.0 / 7.0,
             hold_kd_across: 4.0 * 17.0 / 7.0,
-            dither_roll: 0.006,
-            dither_w: 45.0,
+            dither_roll: 0.008,
+            dither_w: DITHER_W,
             dither_acc: 10.0,
             dither_gate: 0.3,
             dither_on: 0.012 * 17.0 / 7.0,
             dither_off: 0.002 * 17.0 / 7.0,
-            swing_gate: 0.015,
+            swing_gate: 0.008,
             hold_ff: 0.0,
             dither_acc_max: 25.0,
             dither_need_gain: 2.0,
+            dither_roll_share: 0.9,
             h_design: 0.01,
         }
     }
@@ -548,8 +555,8 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // dither starts when |a_perp| exceeds dither_on and stops when both its terms, the tilt
             // across u and its rate, are below dither_off (so a small residual is left alone and a
             // started correction is finished, not stopped where the two cancel on the way); b ramps
-            // up with |A| to b_max: dither_roll, or less where 70 % of the roll budget (L8) cannot swing it.
-            let b_max = pr.dither_roll.min(0.7 * a_rl / (pr.dither_w * pr.dither_w));
+            // up with |A| to b_max: dither_roll, or less where dither_roll_share (90 %) of the roll budget (L8) cannot swing it.
+            let b_max = pr.dither_roll.min(pr.dither_roll_share * a_rl / (pr.dither_w * pr.dither_w));
             let turn = (kap1 - 1.0).abs() * b_max; // |kappa| b_max
             // (L25) the cap: dither_acc, or what the fought components need (dither_need_gain times
             // the A that cancels their peak push), up to dither_acc_max; dither_acc = 0: no dither

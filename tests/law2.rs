@@ -80,8 +80,8 @@ fn without_the_dither_the_tilt_across_u_stays() {
 
 /// A constant psi'' disturbance (d3 of eq. (31); at this target it turns about the body z axis,
 /// across u = body y) is held inside the 0.02 rad band by the dither alone (L18). The dither's
-/// cap of 10 rad/s2 does it; the cap of 6 rad/s2 used before lets the same disturbance carry the
-/// tilt out of HOLD.
+/// cap of 10 rad/s2 and roll of 8 mrad do it; the cap of 6 rad/s2 and roll of 6 mrad used before
+/// (until 2026-12-14 and issue 22's redesign) let the same disturbance carry the tilt out of HOLD.
 #[test]
 fn the_dither_holds_a_constant_disturbance_across_u() {
     let d = [0.0, 0.0, 0.024];
@@ -91,7 +91,7 @@ fn the_dither_holds_a_constant_disturbance_across_u() {
         assert!(r.final_error < 0.01, "h = {h}: error {} over the last second", r.final_error);
         assert!(r.max_roll < 0.02, "h = {h}: the dither rolled {} rad", r.max_roll);
     }
-    let weak = Params { dither_acc: 6.0, ..params() };
+    let weak = Params { dither_acc: 6.0, dither_roll: 0.006, dither_roll_share: 0.7, ..params() };
     let r = run(&weak, 0.0, 0.0, d, 1e-3, 8.0);
     assert!(!r.held && r.final_error > 0.02, "the old cap held it too: error {}", r.final_error);
 }
@@ -203,7 +203,7 @@ fn swing_run_with(pr: Params, d3: f64, f: f64, h: f64, t_end: f64) -> (f64, usiz
 /// (L20)-(L23) A 1 Hz disturbance across u at the paper's bound D3 = 0.3 rad/s2 forces a swing of
 /// about 8 mrad; fought by the dither alone it carries the hold to the edge of the 0.02 rad band.
 /// With the identifier HOLD lets that swing happen and holds the rest: over the last 2 s of 8 s
-/// the error stays within half the band (without: 19 mrad at 1 ms, 14 mrad at 10 ms), and the run
+/// the error stays within half the band (without: 15 mrad at 1 ms and 10 ms), and the run
 /// never leaves HOLD.
 #[test]
 fn the_hold_follows_an_identified_swing_instead_of_fighting_it() {
@@ -251,13 +251,12 @@ fn a_closed_gate_is_law_2_without_the_identifier() {
 }
 
 /// (L23)-(L25) A slow disturbance across u whose swing is too large to follow whole: HOLD follows
-/// the 15 mrad of it that fit and fights the rest with a dither sized from the identified push.
-/// d3 = 0.05 rad/s2 at 0.25 Hz (a 20 mrad swing): over the last 2 s of 10 s the error stays in the
-/// 0.02 rad band at 1 ms and 10 ms (measured 13.5 and 13.6 mrad; 20.1 at 1 ms, out of the band,
-/// when a component above the gate was fought whole). d3 = 0.1 rad/s2 at 0.3 Hz (28 mrad) at 1 ms:
-/// after one touch-up (2.1 s out of HOLD) held at 14.2 mrad; with the dither's cap held at
-/// dither_acc (dither_acc_max = 0) the error over the last 2 s is 2.7 rad: it never holds. Feeding the fought part forward (L24) gains nothing here (13.9 and
-/// 14.5 mrad), which is why it stays off.
+/// the share of it that fits in the swing gate (8 mrad) and fights the rest with a dither sized
+/// from the identified push. d3 = 0.05 rad/s2 at 0.25 Hz (a 20 mrad swing): over the last 2 s of
+/// 10 s the error stays in the 0.02 rad band at 1 ms and 10 ms (measured 8.3 and 9.4 mrad; 20.1
+/// mrad at 1 ms, out of the band, when a component above the gate was fought whole). d3 = 0.1
+/// rad/s2 at 0.3 Hz (28 mrad) at 1 ms: held at 8.9 mrad; with the dither's cap held at
+/// dither_acc (dither_acc_max = 0) the error over the last 2 s is 25 mrad, out of the band.
 #[test]
 fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     for h in [1e-3, 1e-2] {

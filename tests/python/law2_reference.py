@@ -84,13 +84,14 @@ class Params:
         # the dither was sized with 1 + kappa instead of kappa: 17/7 keeps the loop as it was)
         self.hold_kp_across = 4.0 * 17.0 / 7.0
         self.hold_kd_across = 4.0 * 17.0 / 7.0
-        self.dither_roll = 0.006   # rad: dither roll amplitude
+        self.dither_roll = 0.008   # rad: dither roll amplitude
+        self.dither_roll_share = 0.9  # share of the roll budget k1 tau1max the dither's roll may take
         self.dither_w = 45.0       # rad/s: dither angular frequency
         self.dither_acc = 10.0     # rad/s^2: largest dither part of k2 tau2
         self.dither_gate = 0.3     # share of dither_acc above which the roll amplitude is full
         self.dither_on = 0.012 * 17.0 / 7.0   # rad/s^2: the dither starts above this across-u demand
         self.dither_off = 0.002 * 17.0 / 7.0  # rad/s^2: ... and stops below this one
-        self.swing_gate = 0.015    # rad: (L23) largest identified forced swing HOLD follows; 0 = none
+        self.swing_gate = 0.008    # rad: (L23) largest identified forced swing HOLD follows; 0 = none
         self.hold_ff = 0.0         # (L24) share of the fought components fed forward across u (off: docs/law2.md)
         self.dither_acc_max = 25.0  # rad/s^2: (L25) the largest cap the fought components' need may ask for
         self.dither_need_gain = 2.0  # (L25) the cap: this times the A that cancels their peak push
@@ -566,7 +567,7 @@ def step(P, st, inp, h, seen=None):
         # (L18) in-phase dither: roll chi_d = b sin(phase), tau2 adds A sin(phase) along u: mean
         # push across u |kappa| A b / 2 (u turned by (1 + kappa) chi_d, and the roll about the axis
         # the along-u swing tilted)
-        b_max = min(P.dither_roll, 0.7 * A_r / (P.dither_w * P.dither_w))  # within the roll budget
+        b_max = min(P.dither_roll, P.dither_roll_share * A_r / (P.dither_w * P.dither_w))  # within the roll budget
         turn = abs(kap1 - 1.0) * b_max  # |kappa| b_max
         # (L25) the cap: dither_acc, or what the fought components need, up to dither_acc_max
         cap = max(P.dither_acc, min(P.dither_acc_max, 2.0 * P.dither_need_gain * need / turn)) if turn > 0.0 and P.dither_acc > 0.0 else P.dither_acc

@@ -25,13 +25,13 @@ REPORT = ROOT / "target" / "study" / "targets.md"
 REPORT.unlink(missing_ok=True)  # one report per session: the figures of this run only
 # (name, scale, band [Hz], step [s], target, floor): floor = the lower end of the 95 % interval of
 # the figure measured with 1000 runs after issue 22's hold redesign (docs/law2.md, section 6,
-# 2026-12-16: 89.3, 85.9, 94.1, 94.3, 68.8 %)
+# 2026-12-16: 91.5, 89.9, 98.0, 97.4, 74.8 %)
 FIGURES = [
-    ("(A) the paper's bounds, every f_i in 0.4-2 Hz, 1 ms", 1.0, (0.4, 2.0), 1e-3, 0.95, 0.872),
-    ("(A) at 10 ms", 1.0, (0.4, 2.0), 1e-2, 0.95, 0.836),
-    ("(B) 0.3 x the bounds, 0.1-2 Hz, 1 ms", 0.3, (0.1, 2.0), 1e-3, 0.95, 0.925),
-    ("(B) at 10 ms", 0.3, (0.1, 2.0), 1e-2, 0.95, 0.927),
-    ("(C) the paper's bounds, 0.1-2 Hz, 1 ms", 1.0, (0.1, 2.0), 1e-3, 0.85, 0.659),
+    ("(A) the paper's bounds, every f_i in 0.4-2 Hz, 1 ms", 1.0, (0.4, 2.0), 1e-3, 0.95, 0.896),
+    ("(A) at 10 ms", 1.0, (0.4, 2.0), 1e-2, 0.95, 0.879),
+    ("(B) 0.3 x the bounds, 0.1-2 Hz, 1 ms", 0.3, (0.1, 2.0), 1e-3, 0.95, 0.969),
+    ("(B) at 10 ms", 0.3, (0.1, 2.0), 1e-2, 0.95, 0.962),
+    ("(C) the paper's bounds, 0.1-2 Hz, 1 ms", 1.0, (0.1, 2.0), 1e-3, 0.85, 0.720),
 ]
 
 
