@@ -16,7 +16,6 @@
 mod common;
 
 use spherical_hsmc::closed_loop::Scenario;
-use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -35,12 +34,7 @@ fn unpack(model: &str, platform: &str, ext: &str, dir: &Path) -> PathBuf {
     let path = common::fmu_dir().join(format!("{model}.fmu"));
     let file = std::fs::File::open(&path).unwrap_or_else(|e| panic!("{}: {e} (run cargo xtask dist)", path.display()));
     let mut zip = zip::ZipArchive::new(file).expect("a zip archive");
-    let entry = format!("binaries/{platform}/{model}.{ext}");
-    let mut bytes = Vec::new();
-    zip.by_name(&entry)
-        .unwrap_or_else(|e| panic!("{}: no {entry}: {e}", path.display()))
-        .read_to_end(&mut bytes)
-        .unwrap();
+    let bytes = common::archive_entry(&mut zip, &path, &format!("binaries/{platform}/{model}.{ext}"));
     let out = dir.join(format!("{model}.{ext}"));
     std::fs::write(&out, bytes).unwrap();
     out

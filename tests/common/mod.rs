@@ -205,6 +205,16 @@ pub fn fmu_dir() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target").join("fmu"))
 }
 
+/// The bytes of the entry `name` of the FMU archive `zip` read from `path` (for the messages).
+pub fn archive_entry(zip: &mut zip::ZipArchive<std::fs::File>, path: &std::path::Path, name: &str) -> Vec<u8> {
+    let mut bytes = Vec::new();
+    zip.by_name(name)
+        .unwrap_or_else(|e| panic!("{}: no {name}: {e}", path.display()))
+        .read_to_end(&mut bytes)
+        .unwrap();
+    bytes
+}
+
 fn load(model: &'static str) -> Fmu {
     let path = fmu_dir().join(format!("{model}.fmu"));
     if !path.is_file() {
@@ -218,12 +228,7 @@ fn load(model: &'static str) -> Fmu {
         .read_to_string(&mut xml)
         .unwrap();
     let (platform, ext) = BINARY;
-    let entry = format!("binaries/{platform}/{model}.{ext}");
-    let mut so = Vec::new();
-    zip.by_name(&entry)
-        .unwrap_or_else(|e| panic!("{}: {entry}: {e}", path.display()))
-        .read_to_end(&mut so)
-        .unwrap();
+    let so = archive_entry(&mut zip, &path, &format!("binaries/{platform}/{model}.{ext}"));
     let dir = tempfile::Builder::new().prefix(&format!("abi-{model}-")).tempdir().expect("temp dir");
     let so_path = dir.path().join(format!("{model}.{ext}"));
     std::fs::write(&so_path, &so).expect("write .so");
