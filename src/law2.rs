@@ -120,6 +120,13 @@ pub struct Params {
     pub dither_need_gain: f64,
     /// (L18) Share of the roll budget k1 tau1max the dither's roll acceleration b w^2 may take.
     pub dither_roll_share: f64,
+    /// (L18b) Share of a third harmonic in the dither's push along u: the push is A (sin + h/9
+    /// sin 3) / (1 - h/9), the same peak A, a fundamental (hence mean push across u) 1 + h/8 times
+    /// the sinusoid's; 1 = flat top, 0 = the sinusoid of (L18).
+    pub dither_push_h3: f64,
+    /// (L15c) ROLL fits its push along the sweeping u to a tilt demand weighed this much more
+    /// across the hold's u (the one HOLD starts with) than along it; 1 = the projection of (L15b).
+    pub roll_across_weight: f64,
     /// The longest communication step [s] the gains are made for (L19); above it they are
     /// stretched in time by h_design / h.
     pub h_design: f64,
@@ -180,6 +187,8 @@ impl Default for Params {
             dither_acc_max: 25.0,
             dither_need_gain: 2.0,
             dither_roll_share: 0.9,
+            dither_push_h3: 1.0,
+            roll_across_weight: 3.0,
             h_design: 0.01,
         }
     }
@@ -504,10 +513,20 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
     } else if n.mode == MODE_ROLL {
         // (L15b) damping along u; past roll_tilt0 of tilt, blended over roll_tilt_w into a PD on
         // the tilt along the sweeping u with the tilt's rate in the rolling body, eps' = -w - p J eps
-        let damp = -pr.k_hold * (q * ca + r * sa);
-        let push = pr.roll_kp * (ey * ca + ez * sa) + pr.k_hold * (dey * ca + dez * sa);
+        // as a demand vector on (q', r'): -k_hold w + blend (roll_kp eps + k_hold (eps' + w)).
         let blend = if pr.roll_tilt_w > 0.0 { ((gam - pr.roll_tilt0) / pr.roll_tilt_w).clamp(0.0, 1.0) } else { 0.0 };
-        au = damp + blend * (push - damp);
+        let vy = -pr.k_hold * q + blend * (pr.roll_kp * ey + pr.k_hold * (dey + q));
+        let vz = -pr.k_hold * r + blend * (pr.roll_kp * ez + pr.k_hold * (dez + r));
+        // (L15c) tau2 pushes along the sweeping u only. In the hold's frame, u_h = (c0, s0) (its
+        // aim al + kap1 chi, as in (L17)) and v = (-s0, c0), the demand is (a_par, a_v); the push
+        // au along u gives (uu au, uv au). au is the weighted least-squares fit, the error across
+        // u_h weighed roll_across_weight times: what is left across u_h when the roll ends is what
+        // HOLD can only fight with the dither, so ROLL takes it out while it still can.
+        let (s0, c0) = (al + kap1 * chi).sin_cos();
+        let (uu, uv) = (ca * c0 + sa * s0, -ca * s0 + sa * c0);
+        let (a_par, a_v) = (vy * c0 + vz * s0, -vy * s0 + vz * c0);
+        let wr = pr.roll_across_weight;
+        au = (wr * uv * a_v + uu * a_par) / (wr * uv * uv + uu * uu);
     } else if n.mode == MODE_HOLD {
         // (L16) along u: w' = k_p eps - k_hold w, critically damped (k_p = k_hold^2 / 4)
         au = 0.25 * pr.k_hold * pr.k_hold * (ey * ca + ez * sa) - pr.k_hold * (q * ca + r * sa);
@@ -557,7 +576,10 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // started correction is finished, not stopped where the two cancel on the way); b ramps
             // up with |A| to b_max: dither_roll, or less where dither_roll_share (90 %) of the roll budget (L8) cannot swing it.
             let b_max = pr.dither_roll.min(pr.dither_roll_share * a_rl / (pr.dither_w * pr.dither_w));
-            let turn = (kap1 - 1.0).abs() * b_max; // |kappa| b_max
+            // (L18b) the push's waveform (sin + h/9 sin 3) / (1 - h/9) has the peak 1 and the
+            // fundamental 1 / (1 - h/9): the mean push across u is that times |kappa| A b / 2
+            let u_peak = 1.0 - pr.dither_push_h3 / 9.0;
+            let turn = (kap1 - 1.0).abs() * b_max / u_peak; // |kappa| b_max times the fundamental
             // (L25) the cap: dither_acc, or what the fought components need (dither_need_gain times
             // the A that cancels their peak push), up to dither_acc_max; dither_acc = 0: no dither
             let cap = if turn > 0.0 && pr.dither_acc > 0.0 { pr.dither_acc.max(pr.dither_acc_max.min(2.0 * pr.dither_need_gain * need / turn)) } else { pr.dither_acc };
@@ -581,7 +603,7 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             let b = b_max * share;
             n.phase = (n.phase + pr.dither_w * h) % TAU;
             let (sp, cp) = n.phase.sin_cos();
-            au += a_dith * share * sp;
+            au += a_dith * share * (sp + pr.dither_push_h3 / 9.0 * (3.0 * n.phase).sin()) / u_peak;
             // (L16) roll tracks chi_d: chi'' = -k1 tau1
             let w = pr.dither_w;
             let e_chi = chi - b * sp;

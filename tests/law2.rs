@@ -80,8 +80,9 @@ fn without_the_dither_the_tilt_across_u_stays() {
 
 /// A constant psi'' disturbance (d3 of eq. (31); at this target it turns about the body z axis,
 /// across u = body y) is held inside the 0.02 rad band by the dither alone (L18). The dither's
-/// cap of 10 rad/s2 and roll of 8 mrad do it; the cap of 6 rad/s2 and roll of 6 mrad used before
-/// (until 2026-12-14 and issue 22's redesign) let the same disturbance carry the tilt out of HOLD.
+/// cap of 10 rad/s2 and roll of 8 mrad do it; the cap of 6 rad/s2 and roll of 6 mrad with the
+/// sinusoidal push used before (until 2026-12-14 and issue 22's redesign) let the same disturbance
+/// carry the tilt out of HOLD.
 #[test]
 fn the_dither_holds_a_constant_disturbance_across_u() {
     let d = [0.0, 0.0, 0.024];
@@ -91,7 +92,7 @@ fn the_dither_holds_a_constant_disturbance_across_u() {
         assert!(r.final_error < 0.01, "h = {h}: error {} over the last second", r.final_error);
         assert!(r.max_roll < 0.02, "h = {h}: the dither rolled {} rad", r.max_roll);
     }
-    let weak = Params { dither_acc: 6.0, dither_roll: 0.006, dither_roll_share: 0.7, ..params() };
+    let weak = Params { dither_acc: 6.0, dither_roll: 0.006, dither_roll_share: 0.7, dither_push_h3: 0.0, ..params() };
     let r = run(&weak, 0.0, 0.0, d, 1e-3, 8.0);
     assert!(!r.held && r.final_error > 0.02, "the old cap held it too: error {}", r.final_error);
 }
@@ -254,9 +255,10 @@ fn a_closed_gate_is_law_2_without_the_identifier() {
 /// the share of it that fits in the swing gate (8 mrad) and fights the rest with a dither sized
 /// from the identified push. d3 = 0.05 rad/s2 at 0.25 Hz (a 20 mrad swing): over the last 2 s of
 /// 10 s the error stays in the 0.02 rad band at 1 ms and 10 ms (measured 8.3 and 9.4 mrad; 20.1
-/// mrad at 1 ms, out of the band, when a component above the gate was fought whole). d3 = 0.1
-/// rad/s2 at 0.3 Hz (28 mrad) at 1 ms: held at 8.9 mrad; with the dither's cap held at
-/// dither_acc (dither_acc_max = 0) the error over the last 2 s is 25 mrad, out of the band.
+/// mrad at 1 ms, out of the band, when a component above the gate was fought whole). d3 = 0.12
+/// rad/s2 at 0.3 Hz (34 mrad) at 1 ms: held at 9.0 mrad; with the dither's cap held at
+/// dither_acc (dither_acc_max = 0) the error over the last 2 s is 36 mrad, out of the band (at
+/// 0.1 rad/s2, the figure before the flat-top push (L18b), the capped dither now holds 19 mrad).
 #[test]
 fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     for h in [1e-3, 1e-2] {
@@ -265,9 +267,70 @@ fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
         assert_eq!(left, 0, "h = {h}: left HOLD");
         assert!(err < 0.02, "h = {h}: {err} rad, out of the band");
     }
-    let (sized, _) = swing_run_with(params(), 0.1, 0.3, 1e-3, 10.0);
-    let (capped, _) = swing_run_with(Params { dither_acc_max: 0.0, ..params() }, 0.1, 0.3, 1e-3, 10.0);
-    eprintln!("0.1 rad/s2 at 0.3 Hz: sized {sized:.4} rad, cap at dither_acc {capped:.4} rad");
+    let (sized, _) = swing_run_with(params(), 0.12, 0.3, 1e-3, 10.0);
+    let (capped, _) = swing_run_with(Params { dither_acc_max: 0.0, ..params() }, 0.12, 0.3, 1e-3, 10.0);
+    eprintln!("0.12 rad/s2 at 0.3 Hz: sized {sized:.4} rad, cap at dither_acc {capped:.4} rad");
     assert!(sized < 0.02, "{sized} rad with the sized dither");
     assert!(capped > 0.02, "the cap at dither_acc held it too ({capped} rad): the test shows nothing");
+}
+
+
+/// (L18b) The flat-top push along u, (sin + sin 3 / 9) / (8 / 9), has the sinusoid's peak and a
+/// fundamental 9/8 of it: at the same cap on tau2's dither part, 12 % more mean push across u.
+/// A constant psi'' disturbance across u (as above) of 0.05 rad/s2 at 1 ms and 0.07 rad/s2 at
+/// 10 ms is held inside the band by the flat top (measured 8.1 and 9.2 mrad over the last second)
+/// and carries the sinusoid's hold out of it (39 mrad; out of HOLD).
+#[test]
+fn the_flat_top_push_holds_more_across_u_than_the_sinusoid() {
+    let sine = Params { dither_push_h3: 0.0, ..params() };
+    for (d3, h) in [(0.05, 1e-3), (0.07, 1e-2)] {
+        let flat = run(&params(), 0.0, 0.0, [0.0, 0.0, d3], h, 8.0);
+        let sin = run(&sine, 0.0, 0.0, [0.0, 0.0, d3], h, 8.0);
+        eprintln!("d3 = {d3} at h = {h}: flat top {:.4} rad, sinusoid {:.4} rad", flat.final_error, sin.final_error);
+        assert!(flat.held && flat.final_error < 0.01, "h = {h}: the flat top left {} rad", flat.final_error);
+        assert!(flat.max_tau.0 <= params().tau1_max && flat.max_tau.1 <= params().tau2_max);
+        assert!(sin.final_error > 0.02, "h = {h}: the sinusoid held it too ({} rad): the test shows nothing", sin.final_error);
+    }
+}
+
+/// The rate across the hold's u (L17) when HOLD starts, from a closed loop started with a roll
+/// error `phi0` and a small tilt, under a constant psi'' disturbance `d3`; NaN if HOLD never starts.
+fn rate_across_at_hold(pr: &Params, phi0: f64, d3: f64) -> f64 {
+    let (k, h) = (gains(), 1e-3);
+    let kap1 = 2.0 - 2.0 * pr.k4 / pr.k1;
+    let mut x = State::new([phi0, 0.05, -0.03], [0.0; 3], 0.0, 0.0);
+    let mut mem = Internal::new(0.0);
+    for _ in 0..8000 {
+        let m = measure(&x);
+        let (out, next) = law2::step(pr, &mem, &m, &[0.0; 3], h, None);
+        if next.mode == MODE_HOLD && mem.mode != MODE_HOLD {
+            let (s0, c0) = (m.alpha + kap1 * out.chi).sin_cos();
+            return -x.omega[1] * s0 + x.omega[2] * c0;
+        }
+        mem = next;
+        let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0, 0.0, d3] };
+        x = x.advance(&u, &k, h, x.substeps(&u, &k, h));
+    }
+    f64::NAN
+}
+
+/// (L15c) ROLL fits its push along the sweeping u to the tilt demand with the part across the
+/// hold's u weighed 3 times: the rate across u that HOLD inherits (and can only fight with the
+/// dither) is smaller. Over four roll errors, undisturbed and under 0.05 rad/s2 across u: never
+/// larger than with the plain projection (weight 1), and in sum about 0.6 of it (measured
+/// 0.0047 -> 0.0028 rad/s undisturbed, 0.133 -> 0.079 rad/s disturbed).
+#[test]
+fn roll_leaves_less_rate_across_the_holds_u() {
+    let plain = Params { roll_across_weight: 1.0, ..params() };
+    for d3 in [0.0, 0.05] {
+        let (mut sum_w, mut sum_p) = (0.0, 0.0);
+        for phi0 in [0.4, 0.8, 1.2, -0.6] {
+            let (w, p) = (rate_across_at_hold(&params(), phi0, d3).abs(), rate_across_at_hold(&plain, phi0, d3).abs());
+            eprintln!("d3 = {d3}, phi0 = {phi0}: across-u rate at HOLD {w:.4} rad/s (weight 1: {p:.4})");
+            assert!(w <= p + 1e-4, "d3 = {d3}, phi0 = {phi0}: {w} rad/s, more than the projection's {p}");
+            sum_w += w;
+            sum_p += p;
+        }
+        assert!(sum_w < 0.7 * sum_p, "d3 = {d3}: {sum_w} rad/s in sum against the projection's {sum_p}");
+    }
 }

@@ -86,6 +86,8 @@ class Params:
         self.hold_kd_across = 4.0 * 17.0 / 7.0
         self.dither_roll = 0.008   # rad: dither roll amplitude
         self.dither_roll_share = 0.9  # share of the roll budget k1 tau1max the dither's roll may take
+        self.dither_push_h3 = 1.0     # (L18b) third harmonic in the dither's push: 1 = flat top
+        self.roll_across_weight = 3.0  # (L15c) ROLL's weight on the tilt across the hold's u
         self.dither_w = 45.0       # rad/s: dither angular frequency
         self.dither_acc = 10.0     # rad/s^2: largest dither part of k2 tau2
         self.dither_gate = 0.3     # share of dither_acc above which the roll amplitude is full
@@ -522,10 +524,17 @@ def step(P, st, inp, h, seen=None):
         # (L15b) damping only for a small tilt (a stiff hold through the sweeping u leaves
         # a rate across u behind); past roll_tilt0, blended over roll_tilt_w into a PD on the
         # tilt along u with its rate in the rolling body, eps' = -w - p J eps
-        damp = -P.k_hold * (q * ca + r * sa)
-        push = P.roll_kp * (ey * ca + ez * sa) + P.k_hold * (dey * ca + dez * sa)
+        # tilt along u with its rate in the rolling body, eps' = -w - p J eps, as a demand on (q', r')
         blend = min(max((gam - P.roll_tilt0) / P.roll_tilt_w, 0.0), 1.0) if P.roll_tilt_w > 0.0 else 0.0
-        Au = damp + blend * (push - damp)
+        vy = -P.k_hold * q + blend * (P.roll_kp * ey + P.k_hold * (dey + q))
+        vz = -P.k_hold * r + blend * (P.roll_kp * ez + P.k_hold * (dez + r))
+        # (L15c) the push along the sweeping u is the least-squares fit of that demand, weighed
+        # roll_across_weight times across the hold's u_h = (c0, s0), angle al + kap1 chi (L17)
+        s0 = math.sin(al + kap1 * chi); c0 = math.cos(al + kap1 * chi)
+        uu = ca * c0 + sa * s0; uv = -ca * s0 + sa * c0
+        a_par = vy * c0 + vz * s0; a_v = -vy * s0 + vz * c0
+        wr = P.roll_across_weight
+        Au = (wr * uv * a_v + uu * a_par) / (wr * uv * uv + uu * uu)
     elif n.mode == MODE_HOLD:
         # (L16) along u: w' = k_p eps - k_hold w, critically damped (k_p = k_hold^2 / 4)
         Au = 0.25 * P.k_hold * P.k_hold * (ey * ca + ez * sa) - P.k_hold * (q * ca + r * sa)
@@ -568,7 +577,9 @@ def step(P, st, inp, h, seen=None):
         # push across u |kappa| A b / 2 (u turned by (1 + kappa) chi_d, and the roll about the axis
         # the along-u swing tilted)
         b_max = min(P.dither_roll, P.dither_roll_share * A_r / (P.dither_w * P.dither_w))  # within the roll budget
-        turn = abs(kap1 - 1.0) * b_max  # |kappa| b_max
+        # (L18b) push waveform (sin + h/9 sin 3) / (1 - h/9): peak 1, fundamental 1 / (1 - h/9)
+        u_peak = 1.0 - P.dither_push_h3 / 9.0
+        turn = abs(kap1 - 1.0) * b_max / u_peak  # |kappa| b_max times the fundamental
         # (L25) the cap: dither_acc, or what the fought components need, up to dither_acc_max
         cap = max(P.dither_acc, min(P.dither_acc_max, 2.0 * P.dither_need_gain * need / turn)) if turn > 0.0 and P.dither_acc > 0.0 else P.dither_acc
         ramp = P.dither_gate * cap
@@ -588,7 +599,7 @@ def step(P, st, inp, h, seen=None):
         b = b_max * share
         n.phase = math.fmod(n.phase + P.dither_w * h, TWO_PI)
         sp = math.sin(n.phase); cp = math.cos(n.phase)
-        Au += a_dith * share * sp
+        Au += a_dith * share * (sp + P.dither_push_h3 / 9.0 * math.sin(3.0 * n.phase)) / u_peak
         # (L16) roll tracks chi_d: chi'' = -k1 tau1
         w = P.dither_w
         s1 = chi - b * sp
