@@ -156,7 +156,9 @@ impl Default for Params {
             v_roll: 0.012,
             v_fine: 0.1,
             eps_fine: 0.03,
-            eps_out: 0.05,
+            // (L11b) the touch-up thresholds, widened once the hold could bring a tilt back (R5): a
+            // touch-up is a new roll of up to 2 rad, the hold's dither is cheaper
+            eps_out: 0.08,
             across_out: 0.05,
             chi_done: 0.003,
             al_in: 0.003,
@@ -166,8 +168,8 @@ impl Default for Params {
             obs_w: 60.0,
             trim_max: 0.1,
             a_floor: 2.0,
-            hold_in: 0.05,
-            hold_out: 0.07,
+            hold_in: 0.07, // (L11b)
+            hold_out: 0.15, // (L11b)
             hold_chi_out: 0.015,
             hold_kp_roll: 900.0,
             hold_kd_roll: 60.0,

@@ -82,7 +82,8 @@ fn without_the_dither_the_tilt_across_u_stays() {
 /// across u = body y) is held inside the 0.02 rad band by the dither alone (L18). The dither's
 /// cap of 10 rad/s2 and roll of 8 mrad do it; the cap of 6 rad/s2 and roll of 6 mrad with the
 /// sinusoidal push used before (until 2026-12-14 and issue 22's redesign) let the same disturbance
-/// carry the tilt out of HOLD.
+/// carry the tilt out of the band (75 mrad over the last second; out of HOLD with the touch-up
+/// threshold of 70 mrad used until (L11b)).
 #[test]
 fn the_dither_holds_a_constant_disturbance_across_u() {
     let d = [0.0, 0.0, 0.024];
@@ -94,7 +95,7 @@ fn the_dither_holds_a_constant_disturbance_across_u() {
     }
     let weak = Params { dither_acc: 6.0, dither_roll: 0.006, dither_roll_share: 0.7, dither_push_h3: 0.0, ..params() };
     let r = run(&weak, 0.0, 0.0, d, 1e-3, 8.0);
-    assert!(!r.held && r.final_error > 0.02, "the old cap held it too: error {}", r.final_error);
+    assert!(r.final_error > 0.02, "the old cap held it too: error {}", r.final_error);
 }
 
 /// Sign changes of the step-to-step change of `x` per second.
@@ -333,4 +334,22 @@ fn roll_leaves_less_rate_across_the_holds_u() {
         }
         assert!(sum_w < 0.7 * sum_p, "d3 = {d3}: {sum_w} rad/s in sum against the projection's {sum_p}");
     }
+}
+
+
+/// (L11b) HOLD keeps a tilt across u of up to hold_out = 0.15 rad and brings it back with the
+/// dither instead of a touch-up roll: 0.12 rad across u, at rest, ends within 1.3 mrad by 8 s at
+/// 1 ms and 10 ms without leaving HOLD, rolling at most 10 mrad. With the old hold_out of 0.07 rad
+/// the same start leaves HOLD for a touch-up.
+#[test]
+fn the_hold_brings_back_a_large_tilt_across_u_without_a_touch_up() {
+    for h in [1e-3, 1e-2] {
+        let r = run(&params(), 0.12, 0.0, [0.0; 3], h, 8.0);
+        assert!(r.held, "h = {h}: left HOLD");
+        assert!(r.final_error < 3e-3, "h = {h}: error {} over the last second", r.final_error);
+        assert!(r.max_roll < 0.02, "h = {h}: the dither rolled {} rad", r.max_roll);
+        assert!(r.max_tau.0 <= params().tau1_max && r.max_tau.1 <= params().tau2_max);
+    }
+    let old = run(&Params { hold_out: 0.07, ..params() }, 0.12, 0.0, [0.0; 3], 1e-3, 8.0);
+    assert!(!old.held, "hold_out = 0.07 kept the hold too: the test shows nothing");
 }

@@ -63,7 +63,7 @@ class Params:
         self.v_roll = 0.012       # rad/s: tilt rate below which ROLL may start (from MOVE)
         self.v_fine = 0.1         # rad/s: ... from ORIENT, with the tilt below eps_fine
         self.across_out = 0.05    # rad: MOVE -> ORIENT when the tilt across u exceeds that along u by this
-        self.eps_out = 0.05       # rad: tilt error above which ROLL falls back to ORIENT
+        self.eps_out = 0.08       # rad: tilt error above which ROLL falls back to ORIENT
         self.chi_done = 0.003     # rad: roll error regarded as done (with |p| < v_in)
         self.al_in = 0.003        # rad: alpha alignment error to leave ORIENT for MOVE
         self.dal_in = 0.05        # rad/s: alignment-error rate to leave ORIENT
@@ -75,8 +75,8 @@ class Params:
         self.a_floor = 2.0        # rad/s^2: regularizes the trim when the along-u demand is small
         self.plan = 1             # 1: choose alpha branch (mod pi) minimizing A+C time
         # final hold (HOLD), docs/law2.md (L16)-(L18)
-        self.hold_in = 0.05       # rad: ROLL -> HOLD below this tilt once the roll is done (else ORIENT)
-        self.hold_out = 0.07      # rad: HOLD -> ORIENT above this tilt
+        self.hold_in = 0.07       # rad: ROLL -> HOLD below this tilt once the roll is done (else ORIENT)
+        self.hold_out = 0.15      # rad: HOLD -> ORIENT above this tilt
         self.hold_chi_out = 0.015  # rad: ... or this roll error
         self.hold_kp_roll = 900.0  # 1/s^2: roll tracking
         self.hold_kd_roll = 60.0   # 1/s
