@@ -175,9 +175,12 @@ impl Default for Params {
             hold_kd_roll: 60.0,
             // (L17) in rad/s2 of real push across u: before issue 22 the dither was sized with
             // 1 + kappa = -0.70 instead of kappa = -1.70 (L18), so these gains and the dither's
-            // thresholds were 0.70/1.70 of what they did; the factor keeps the loop as it was
-            hold_kp_across: 4.0 * 17.0 / 7.0,
-            hold_kd_across: 4.0 * 17.0 / 7.0,
+            // thresholds were 0.70/1.70 of what they did; the factor keeps the thresholds as they
+            // were. The gains were 4 x 17/7 = 9.71 until 2026-12-20; 7 asks the dither less for a
+            // rate across u that the hold takes out anyway: 0.6-0.8 fewer sign changes of tau1 per
+            // second at (A), (B), (C), the same share settled (law2-research.md, R5)
+            hold_kp_across: 7.0,
+            hold_kd_across: 7.0,
             dither_roll: 0.008,
             dither_w: DITHER_W,
             dither_acc: 10.0,

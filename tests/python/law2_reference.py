@@ -82,8 +82,8 @@ class Params:
         self.hold_kd_roll = 60.0   # 1/s
         # 1/s^2, 1/s: across-u demand in rad/s2 of real push, slow against the dither (before issue 22
         # the dither was sized with 1 + kappa instead of kappa: 17/7 keeps the loop as it was)
-        self.hold_kp_across = 4.0 * 17.0 / 7.0
-        self.hold_kd_across = 4.0 * 17.0 / 7.0
+        self.hold_kp_across = 7.0         # 1/s^2: (L17) HOLD's across-u demand (4 x 17/7 until 2026-12-20)
+        self.hold_kd_across = 7.0         # 1/s
         self.dither_roll = 0.008   # rad: dither roll amplitude
         self.dither_roll_share = 0.9  # share of the roll budget k1 tau1max the dither's roll may take
         self.dither_push_h3 = 1.0     # (L18b) third harmonic in the dither's push: 1 = flat top
