@@ -82,7 +82,7 @@ fn without_the_dither_the_tilt_across_u_stays() {
 /// across u = body y) is held inside the 0.02 rad band by the dither alone (L18). The dither's
 /// cap of 10 rad/s2 and roll of 8 mrad do it; the cap of 6 rad/s2 and roll of 6 mrad with the
 /// sinusoidal push used before (until 2026-12-14 and issue 22's redesign) let the same disturbance
-/// carry the tilt out of the band (75 mrad over the last second; out of HOLD with the touch-up
+/// carry the tilt out of the band (83 mrad over the last second; out of HOLD with the touch-up
 /// threshold of 70 mrad used until (L11b)).
 #[test]
 fn the_dither_holds_a_constant_disturbance_across_u() {
@@ -205,7 +205,7 @@ fn swing_run_with(pr: Params, d3: f64, f: f64, h: f64, t_end: f64) -> (f64, usiz
 /// (L20)-(L23) A 1 Hz disturbance across u at the paper's bound D3 = 0.3 rad/s2 forces a swing of
 /// about 8 mrad; fought by the dither alone it carries the hold to the edge of the 0.02 rad band.
 /// With the identifier HOLD lets that swing happen and holds the rest: over the last 2 s of 8 s
-/// the error stays within half the band (without: 15 mrad at 1 ms and 10 ms), and the run
+/// the error stays within half the band (without: 13-14 mrad at 1 ms and 10 ms), and the run
 /// never leaves HOLD.
 #[test]
 fn the_hold_follows_an_identified_swing_instead_of_fighting_it() {
@@ -255,11 +255,11 @@ fn a_closed_gate_is_law_2_without_the_identifier() {
 /// (L23)-(L25) A slow disturbance across u whose swing is too large to follow whole: HOLD follows
 /// the share of it that fits in the swing gate (8 mrad) and fights the rest with a dither sized
 /// from the identified push. d3 = 0.05 rad/s2 at 0.25 Hz (a 20 mrad swing): over the last 2 s of
-/// 10 s the error stays in the 0.02 rad band at 1 ms and 10 ms (measured 8.3 and 9.4 mrad; 20.1
+/// 10 s the error stays in the 0.02 rad band at 1 ms and 10 ms (measured 8.5 and 9.2 mrad; 20.1
 /// mrad at 1 ms, out of the band, when a component above the gate was fought whole). d3 = 0.12
-/// rad/s2 at 0.3 Hz (34 mrad) at 1 ms: held at 9.0 mrad; with the dither's cap held at
+/// rad/s2 at 0.3 Hz (34 mrad) at 1 ms: held at 10.6 mrad; with the dither's cap held at
 /// dither_acc (dither_acc_max = 0) the error over the last 2 s is 36 mrad, out of the band (at
-/// 0.1 rad/s2, the figure before the flat-top push (L18b), the capped dither now holds 19 mrad).
+/// 0.1 rad/s2, the figure before the flat-top push (L18b), the capped dither now holds 21 mrad).
 #[test]
 fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     for h in [1e-3, 1e-2] {
@@ -279,8 +279,8 @@ fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
 /// (L18b) The flat-top push along u, (sin + sin 3 / 9) / (8 / 9), has the sinusoid's peak and a
 /// fundamental 9/8 of it: at the same cap on tau2's dither part, 12 % more mean push across u.
 /// A constant psi'' disturbance across u (as above) of 0.05 rad/s2 at 1 ms and 0.07 rad/s2 at
-/// 10 ms is held inside the band by the flat top (measured 8.1 and 9.2 mrad over the last second)
-/// and carries the sinusoid's hold out of it (39 mrad; out of HOLD).
+/// 10 ms is held within half the band by the flat top (measured 9.5 and 9.8 mrad over the last
+/// second) and carries the sinusoid's hold out of it (49 and 113 mrad).
 #[test]
 fn the_flat_top_push_holds_more_across_u_than_the_sinusoid() {
     let sine = Params { dither_push_h3: 0.0, ..params() };
