@@ -121,8 +121,8 @@ pub struct Params {
     /// (L18) Share of the roll budget k1 tau1max the dither's roll acceleration b w^2 may take.
     pub dither_roll_share: f64,
     /// (L18b) Share of a third harmonic in the dither's push along u: the push is A (sin + h/9
-    /// sin 3) / (1 - h/9), the same peak A, a fundamental (hence mean push across u) 1 + h/8 times
-    /// the sinusoid's; 1 = flat top, 0 = the sinusoid of (L18).
+    /// sin 3) / (1 - h/9), the same peak A, a fundamental (hence mean push across u) 1 / (1 - h/9)
+    /// times the sinusoid's (9/8 at h = 1); 1 = flat top, 0 = the sinusoid of (L18).
     pub dither_push_h3: f64,
     /// (L15c) ROLL fits its push along the sweeping u to a tilt demand weighed this much more
     /// across the hold's u (the one HOLD starts with) than along it; 1 = the projection of (L15b).

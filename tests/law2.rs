@@ -275,7 +275,6 @@ fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     assert!(capped > 0.02, "the cap at dither_acc held it too ({capped} rad): the test shows nothing");
 }
 
-
 /// (L18b) The flat-top push along u, (sin + sin 3 / 9) / (8 / 9), has the sinusoid's peak and a
 /// fundamental 9/8 of it: at the same cap on tau2's dither part, 12 % more mean push across u.
 /// A constant psi'' disturbance across u (as above) of 0.05 rad/s2 at 1 ms and 0.07 rad/s2 at
@@ -335,7 +334,6 @@ fn roll_leaves_less_rate_across_the_holds_u() {
         assert!(sum_w < 0.7 * sum_p, "d3 = {d3}: {sum_w} rad/s in sum against the projection's {sum_p}");
     }
 }
-
 
 /// (L11b) HOLD keeps a tilt across u of up to hold_out = 0.15 rad and brings it back with the
 /// dither instead of a touch-up roll: 0.12 rad across u, at rest, ends within 1.3 mrad by 8 s at

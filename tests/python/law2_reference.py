@@ -523,7 +523,6 @@ def step(P, st, inp, h, seen=None):
     elif n.mode == MODE_ROLL:
         # (L15b) damping only for a small tilt (a stiff hold through the sweeping u leaves
         # a rate across u behind); past roll_tilt0, blended over roll_tilt_w into a PD on the
-        # tilt along u with its rate in the rolling body, eps' = -w - p J eps
         # tilt along u with its rate in the rolling body, eps' = -w - p J eps, as a demand on (q', r')
         blend = min(max((gam - P.roll_tilt0) / P.roll_tilt_w, 0.0), 1.0) if P.roll_tilt_w > 0.0 else 0.0
         vy = -P.k_hold * q + blend * (P.roll_kp * ey + P.k_hold * (dey + q))
