@@ -269,6 +269,13 @@ fn scalar_smc(e: f64, de: f64, c: f64, a_tot: f64, rho: f64, k_s: f64) -> (f64, 
     (-dsig * de - a_r * sat(s * k_s / a_r), s)
 }
 
+/// (L17) (sin, cos) of alpha + (1 + kappa) chi (kap1 = 1 + kappa): the body-frame angle now of the
+/// direction u will point in once the roll error chi is zero, which only the sleeve drift c turns
+/// (F2). HOLD holds the tilt across it, and ROLL (L15c) weighs the tilt across it.
+fn hold_axis(al: f64, kap1: f64, chi: f64) -> (f64, f64) {
+    (al + kap1 * chi).sin_cos()
+}
+
 /// (L1) Body-to-world rotation R = Rz(psi) Ry(theta) Rx(phi), row-major.
 fn rot_zyx(phi: f64, th: f64, psi: f64) -> [f64; 9] {
     let (sf, cf) = phi.sin_cos();
@@ -527,7 +534,7 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
         // au along u gives (uu au, uv au). au is the weighted least-squares fit, the error across
         // u_h weighed roll_across_weight times: what is left across u_h when the roll ends is what
         // HOLD can only fight with the dither, so ROLL takes it out while it still can.
-        let (s0, c0) = (al + kap1 * chi).sin_cos();
+        let (s0, c0) = hold_axis(al, kap1, chi);
         let (uu, uv) = (ca * c0 + sa * s0, -ca * s0 + sa * c0);
         let (a_par, a_v) = (vy * c0 + vz * s0, -vy * s0 + vz * c0);
         let wr = pr.roll_across_weight;
@@ -565,7 +572,7 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // turns u. v is across it; in the body, at the angle alpha + (1 + kappa) chi + pi/2.
             // The demand across v is slow against the dither. (L23) It holds the tilt across v on
             // the identified disturbance's forced swing, not on zero: one push fewer.
-            let (s0, c0) = (al + kap1 * chi).sin_cos();
+            let (s0, c0) = hold_axis(al, kap1, chi);
             let (xf, vf, ff, need) = forced_swing(seen, x, (s0, c0), pr.swing_gate);
             let (p_perp, d_perp) = (pr.hold_kp_across * (-ey * s0 + ez * c0 - xf), pr.hold_kd_across * (-q * s0 + r * c0 + vf));
             // (L24) the fought components' push across v is cancelled, not left to the PD: eps_v''

@@ -179,6 +179,12 @@ def scalar_smc(e, de, c, a_tot, rho, k_s):
     return u, s
 
 
+def hold_axis(al, kap1, chi):
+    """(L17) sin and cos of alpha + (1 + kappa) chi, where u points once chi is zero."""
+    a = al + kap1 * chi
+    return math.sin(a), math.cos(a)
+
+
 def rot_zyx(phi, th, psi):
     """(L1) body->world rotation R = Rz(psi) Ry(th) Rx(phi), row-major 9 floats."""
     sf = math.sin(phi); cf = math.cos(phi)
@@ -529,7 +535,7 @@ def step(P, st, inp, h, seen=None):
         vz = -P.k_hold * r + blend * (P.roll_kp * ez + P.k_hold * (dez + r))
         # (L15c) the push along the sweeping u is the least-squares fit of that demand, weighed
         # roll_across_weight times across the hold's u_h = (c0, s0), angle al + kap1 chi (L17)
-        s0 = math.sin(al + kap1 * chi); c0 = math.cos(al + kap1 * chi)
+        s0, c0 = hold_axis(al, kap1, chi)
         uu = ca * c0 + sa * s0; uv = -ca * s0 + sa * c0
         a_par = vy * c0 + vz * s0; a_v = -vy * s0 + vz * c0
         wr = P.roll_across_weight
@@ -565,7 +571,7 @@ def step(P, st, inp, h, seen=None):
         # alpha - chi + (1 + kappa) chi turns only with the sleeve drift c: u at zero roll error,
         # free of the dither's swing and without lag. v across it: body angle alpha + kap1 chi + pi/2
         e_a = ah - n.alpha_d
-        s0 = math.sin(al + kap1 * chi); c0 = math.cos(al + kap1 * chi)
+        s0, c0 = hold_axis(al, kap1, chi)
         # (L23) the tilt across v is held on the identified disturbance's forced swing
         xf, vf, ff, need = forced_swing(seen, inp, s0, c0, P.swing_gate)
         p_perp = P.hold_kp_across * (-ey * s0 + ez * c0 - xf)
