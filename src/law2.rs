@@ -7,7 +7,8 @@
 //! tau2 pushes (q, r) along u = (cos alpha, sin alpha) only; tau1 spins shell and sleeve, turning
 //! both the body (roll) and alpha. Three modes:
 //! - ORIENT: tau1 steers alpha onto the tilt axis (branch mod pi planned); tau2 only damps.
-//! - MOVE:   tau2 removes the tilt as an eigen-axis rotation; tau1 holds alpha (small trim).
+//! - MOVE:   tau2 removes the tilt as an eigen-axis rotation; tau1 holds alpha (small trim); a
+//!   small tilt left across u goes to ROLL (L11c), a large one back to ORIENT.
 //! - ROLL:   tau1 removes chi; tau2 damps, and past a few mrad of tilt also pushes it back along
 //!   the sweeping u (L15b); back to ORIENT if the tilt drifts out all the same.
 //! - HOLD:   the final hold against disturbances: tau2 holds the tilt along u, tau1 the roll, and
@@ -72,6 +73,9 @@ pub struct Params {
     pub eps_out: f64,
     /// MOVE -> ORIENT when the tilt across u exceeds the tilt along u by this [rad].
     pub across_out: f64,
+    /// (L11c) Where MOVE would re-orient, it hands a tilt below this [rad] to ROLL instead; 0: it
+    /// always re-orients (the law until 2026-12-20).
+    pub roll_handover: f64,
     /// Roll error regarded as done [rad].
     pub chi_done: f64,
     /// ORIENT -> MOVE below this alignment error [rad] and its rate [rad/s].
@@ -160,6 +164,7 @@ impl Default for Params {
             // touch-up is a new roll of up to 2 rad, the hold's dither is cheaper
             eps_out: 0.08,
             across_out: 0.05,
+            roll_handover: 0.08, // (L11c) eps_out, the tilt at which ROLL itself gives up
             chi_done: 0.003,
             al_in: 0.003,
             dal_in: 0.05,
@@ -456,8 +461,16 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             if gam < pr.eps_in && wn < pr.v_roll {
                 n.mode = MODE_ROLL;
             } else if (e_par.abs() < pr.eps_in && w_par.abs() < pr.v_in) || e_perp.abs() > e_par.abs() + pr.across_out {
-                n.mode = MODE_ORIENT; // residual tilt is across u, or a disturbance drives it there: re-orient
-                n.fresh = 1;
+                // residual tilt is across u, or a disturbance drives it there
+                if gam < pr.roll_handover {
+                    // (L11c) small: ROLL's push along the sweeping u takes it out (L15b, L15c). A
+                    // re-plan would roll up to 2 rad to turn u onto it, and ROLL roll it back,
+                    // leaving u where it was (alpha + kappa chi turns only with c, F2)
+                    n.mode = MODE_ROLL;
+                } else {
+                    n.mode = MODE_ORIENT; // re-orient
+                    n.fresh = 1;
+                }
             }
         }
         MODE_ROLL => {

@@ -351,3 +351,51 @@ fn the_hold_brings_back_a_large_tilt_across_u_without_a_touch_up() {
     let old = run(&Params { hold_out: 0.07, ..params() }, 0.12, 0.0, [0.0; 3], 1e-3, 8.0);
     assert!(!old.held, "hold_out = 0.07 kept the hold too: the test shows nothing");
 }
+
+/// A closed loop from the roll error `phi0` and a tilt of (theta, psi) = `tilt`, at rest, under a
+/// constant psi'' disturbance `d3`, to the target at the origin, for 8 s: how many times the law
+/// enters ORIENT after its start, and when its last HOLD began (NaN if it is not in HOLD at 8 s).
+fn approach(pr: &Params, phi0: f64, tilt: (f64, f64), d3: f64) -> (usize, f64) {
+    let (k, h) = (gains(), 1e-3);
+    let mut x = State::new([phi0, tilt.0, tilt.1], [0.0; 3], 0.0, 0.0);
+    let mut mem = Internal::new(0.0);
+    let (mut orients, mut held_from) = (0, f64::NAN);
+    for i in 0..8000 {
+        let m = measure(&x);
+        let (out, next) = law2::step(pr, &mem, &m, &[0.0; 3], h, None);
+        if next.mode == law2::MODE_ORIENT && mem.mode != law2::MODE_ORIENT {
+            orients += 1;
+        }
+        if next.mode != MODE_HOLD {
+            held_from = f64::NAN;
+        } else if mem.mode != MODE_HOLD {
+            held_from = i as f64 * h;
+        }
+        mem = next;
+        let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0, 0.0, d3] };
+        x = x.advance(&u, &k, h, x.substeps(&u, &k, h));
+    }
+    (orients, held_from)
+}
+
+/// (L11c) Where MOVE leaves a small tilt across u, ROLL takes it instead of a re-plan (whose roll
+/// of up to 2 rad ROLL would undo, leaving u where it was). Over 15 starts under 0.1 rad/s2 across
+/// the target's y-z plane: never more re-plans than without the handover, and in sum less than half
+/// (measured 8 against 25); undisturbed, where MOVE leaves nothing across u, the same runs.
+#[test]
+fn move_hands_a_small_tilt_across_u_to_roll() {
+    let old = Params { roll_handover: 0.0, ..params() };
+    let (mut sum_new, mut sum_old) = (0, 0);
+    for phi0 in [0.4, 0.8, 1.2, -0.6, 2.5] {
+        for tilt in [(0.05, -0.03), (0.3, 0.2), (-0.6, 0.4)] {
+            let (a, b) = (approach(&params(), phi0, tilt, 0.0), approach(&old, phi0, tilt, 0.0));
+            assert!(a.0 == b.0 && (a.1 - b.1).abs() < 1e-9, "phi0 = {phi0}, tilt {tilt:?}, undisturbed: {a:?} against {b:?}");
+            let (a, b) = (approach(&params(), phi0, tilt, 0.1), approach(&old, phi0, tilt, 0.1));
+            eprintln!("phi0 = {phi0}, tilt {tilt:?}, d3 = 0.1: re-plans {} (without the handover {}), HOLD from {:.2} s ({:.2} s)", a.0, b.0, a.1, b.1);
+            assert!(a.0 <= b.0, "phi0 = {phi0}, tilt {tilt:?}: {} re-plans against {}", a.0, b.0);
+            sum_new += a.0;
+            sum_old += b.0;
+        }
+    }
+    assert!(2 * sum_new < sum_old, "{sum_new} re-plans in sum against {sum_old} without the handover");
+}

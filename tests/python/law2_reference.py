@@ -20,7 +20,8 @@ Modes (Internal.mode):
   MODE_ORIENT = 0 : (phase A) tau1 steers alpha onto the tilt direction (mod pi, branch
                     planned); tau2 only damps (q, r) along u.
   MODE_MOVE   = 1 : (phase B) tau2 = projection of the tilt sliding demand on u; tau1
-                    keeps alpha at the move axis plus a bounded trim (across-u demand).
+                    keeps alpha at the move axis plus a bounded trim (across-u demand);
+                    a small tilt left across u goes to ROLL (L11c), a large one to ORIENT.
   MODE_ROLL   = 2 : (phase C) tau1 removes the roll error chi; tau2 damps (q, r) along
                     the sweeping u and, past a few mrad of tilt, pushes the tilt back
                     along it (L15b). Touch-up (back to ORIENT) on tilt > eps_out,
@@ -63,6 +64,7 @@ class Params:
         self.v_roll = 0.012       # rad/s: tilt rate below which ROLL may start (from MOVE)
         self.v_fine = 0.1         # rad/s: ... from ORIENT, with the tilt below eps_fine
         self.across_out = 0.05    # rad: MOVE -> ORIENT when the tilt across u exceeds that along u by this
+        self.roll_handover = 0.08  # (L11c) rad: ... or -> ROLL instead when the tilt is below this
         self.eps_out = 0.08       # rad: tilt error above which ROLL falls back to ORIENT
         self.chi_done = 0.003     # rad: roll error regarded as done (with |p| < v_in)
         self.al_in = 0.003        # rad: alpha alignment error to leave ORIENT for MOVE
@@ -473,8 +475,11 @@ def step(P, st, inp, h, seen=None):
         if gam < P.eps_in and wn < P.v_roll:
             n.mode = MODE_ROLL
         elif (abs(e_par) < P.eps_in and abs(w_par) < P.v_in) or abs(e_perp) > abs(e_par) + P.across_out:
-            n.mode = MODE_ORIENT          # residual tilt is across u (or driven there): re-orient
-            n.fresh = 1
+            if gam < P.roll_handover:     # (L11c) a small tilt is ROLL's (its push along the sweeping u)
+                n.mode = MODE_ROLL
+            else:
+                n.mode = MODE_ORIENT      # residual tilt is across u (or driven there): re-orient
+                n.fresh = 1
     elif n.mode == MODE_ROLL:
         rolled = abs(chi) < P.chi_done and abs(p) < P.v_in
         if rolled and gam < P.hold_in:
