@@ -6,6 +6,7 @@
 //! identifier it lets a disturbance's forced swing happen instead of fighting it (L20)-(L23).
 
 use spherical_hsmc::closed_loop::measure;
+use spherical_hsmc::hsmc::Measurement;
 use spherical_hsmc::law2::{self, Internal, Params, MODE_HOLD};
 use spherical_hsmc::plant::{Gains, Inputs, SleeveModel, State};
 
@@ -293,25 +294,38 @@ fn the_flat_top_push_holds_more_across_u_than_the_sinusoid() {
     }
 }
 
-/// The rate across the hold's u (L17) when HOLD starts, from a closed loop started with a roll
-/// error `phi0` and a small tilt, under a constant psi'' disturbance `d3`; NaN if HOLD never starts.
-fn rate_across_at_hold(pr: &Params, phi0: f64, d3: f64) -> f64 {
+/// Law 2 in closed loop on eq. (28) at 1 ms, from the Euler angles `euler` at rest (sleeve at
+/// alpha = 0), under a constant psi'' disturbance `d3`, to the target at the origin, for at most
+/// 8 s. `visit` sees each step: its index, the law's memory before and after it, its output, the
+/// measurement and the state; the first Some it returns ends the run with that value.
+fn from_rest<T>(pr: &Params, euler: [f64; 3], d3: f64, mut visit: impl FnMut(usize, &Internal, &Internal, &law2::Output, &Measurement, &State) -> Option<T>) -> Option<T> {
     let (k, h) = (gains(), 1e-3);
-    let kap1 = 2.0 - 2.0 * pr.k4 / pr.k1;
-    let mut x = State::new([phi0, 0.05, -0.03], [0.0; 3], 0.0, 0.0);
+    let mut x = State::new(euler, [0.0; 3], 0.0, 0.0);
     let mut mem = Internal::new(0.0);
-    for _ in 0..8000 {
+    for i in 0..8000 {
         let m = measure(&x);
         let (out, next) = law2::step(pr, &mem, &m, &[0.0; 3], h, None);
-        if next.mode == MODE_HOLD && mem.mode != MODE_HOLD {
-            let (s0, c0) = (m.alpha + kap1 * out.chi).sin_cos();
-            return -x.omega[1] * s0 + x.omega[2] * c0;
+        if let Some(v) = visit(i, &mem, &next, &out, &m, &x) {
+            return Some(v);
         }
         mem = next;
         let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0, 0.0, d3] };
         x = x.advance(&u, &k, h, x.substeps(&u, &k, h));
     }
-    f64::NAN
+    None
+}
+
+/// The rate across the hold's u (L17) when HOLD starts, from a closed loop started with a roll
+/// error `phi0` and a small tilt, under a constant psi'' disturbance `d3`; NaN if HOLD never starts.
+fn rate_across_at_hold(pr: &Params, phi0: f64, d3: f64) -> f64 {
+    let kap1 = 2.0 - 2.0 * pr.k4 / pr.k1;
+    from_rest(pr, [phi0, 0.05, -0.03], d3, |_, before, after, out, m, x| {
+        (after.mode == MODE_HOLD && before.mode != MODE_HOLD).then(|| {
+            let (s0, c0) = (m.alpha + kap1 * out.chi).sin_cos();
+            -x.omega[1] * s0 + x.omega[2] * c0
+        })
+    })
+    .unwrap_or(f64::NAN)
 }
 
 /// (L15c) ROLL fits its push along the sweeping u to the tilt demand with the part across the
@@ -352,29 +366,22 @@ fn the_hold_brings_back_a_large_tilt_across_u_without_a_touch_up() {
     assert!(!old.held, "hold_out = 0.07 kept the hold too: the test shows nothing");
 }
 
-/// A closed loop from the roll error `phi0` and a tilt of (theta, psi) = `tilt`, at rest, under a
-/// constant psi'' disturbance `d3`, to the target at the origin, for 8 s: how many times the law
-/// enters ORIENT after its start, and when its last HOLD began (NaN if it is not in HOLD at 8 s).
+/// [`from_rest`] from the roll error `phi0` and a tilt of (theta, psi) = `tilt`, for 8 s: how many
+/// times the law enters ORIENT after its start, and when its last HOLD began (NaN if it is not in
+/// HOLD at 8 s).
 fn approach(pr: &Params, phi0: f64, tilt: (f64, f64), d3: f64) -> (usize, f64) {
-    let (k, h) = (gains(), 1e-3);
-    let mut x = State::new([phi0, tilt.0, tilt.1], [0.0; 3], 0.0, 0.0);
-    let mut mem = Internal::new(0.0);
     let (mut orients, mut held_from) = (0, f64::NAN);
-    for i in 0..8000 {
-        let m = measure(&x);
-        let (out, next) = law2::step(pr, &mem, &m, &[0.0; 3], h, None);
-        if next.mode == law2::MODE_ORIENT && mem.mode != law2::MODE_ORIENT {
+    from_rest::<()>(pr, [phi0, tilt.0, tilt.1], d3, |i, before, after, _, _, _| {
+        if after.mode == law2::MODE_ORIENT && before.mode != law2::MODE_ORIENT {
             orients += 1;
         }
-        if next.mode != MODE_HOLD {
+        if after.mode != MODE_HOLD {
             held_from = f64::NAN;
-        } else if mem.mode != MODE_HOLD {
-            held_from = i as f64 * h;
+        } else if before.mode != MODE_HOLD {
+            held_from = i as f64 * 1e-3;
         }
-        mem = next;
-        let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0, 0.0, d3] };
-        x = x.advance(&u, &k, h, x.substeps(&u, &k, h));
-    }
+        None
+    });
     (orients, held_from)
 }
 

@@ -82,9 +82,9 @@ class Params:
         self.hold_chi_out = 0.015  # rad: ... or this roll error
         self.hold_kp_roll = 900.0  # 1/s^2: roll tracking
         self.hold_kd_roll = 60.0   # 1/s
-        # 1/s^2, 1/s: across-u demand in rad/s2 of real push, slow against the dither (before issue 22
-        # the dither was sized with 1 + kappa instead of kappa: 17/7 keeps the loop as it was)
-        self.hold_kp_across = 7.0         # 1/s^2: (L17) HOLD's across-u demand (4 x 17/7 until 2026-12-20)
+        # (L17) across-u demand in rad/s2 of real push, slow against the dither (4 x 17/7 = 9.71,
+        # the gains of before issue 22 rescaled from 1 + kappa to kappa, until 2026-12-20)
+        self.hold_kp_across = 7.0         # 1/s^2
         self.hold_kd_across = 7.0         # 1/s
         self.dither_roll = 0.008   # rad: dither roll amplitude
         self.dither_roll_share = 0.9  # share of the roll budget k1 tau1max the dither's roll may take
