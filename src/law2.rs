@@ -134,6 +134,10 @@ pub struct Params {
     /// The longest communication step [s] the gains are made for (L19); above it they are
     /// stretched in time by h_design / h.
     pub h_design: f64,
+    /// (L26) The shortest time [s] in which tau1 may cross the range of the roll budget (L8),
+    /// -A_r / k1 to A_r / k1; 0 = no ramp. The dither's own rate stays below it, so only the
+    /// steps of the approach (a switch of phase, a braking curve's turn) become ramps.
+    pub tau1_ramp: f64,
 }
 
 impl Default for Params {
@@ -186,20 +190,27 @@ impl Default for Params {
             // second at (A), (B), (C), the same share settled (law2-research.md, R5)
             hold_kp_across: 7.0,
             hold_kd_across: 7.0,
-            dither_roll: 0.008,
+            // (L18) 9 mrad within 95 % of the roll budget (8 mrad within 90 % until 2026-12-20):
+            // with (L26)'s ramps the larger roll's chattering stays below the filing-time medians
+            // (law2-research.md, R7)
+            dither_roll: 0.009,
             dither_w: DITHER_W,
-            dither_acc: 10.0,
+            // the XML's start value of law2_dither_acc (12 since 2026-12-20, R7)
+            dither_acc: 12.0,
             dither_gate: 0.3,
             dither_on: 0.012 * 17.0 / 7.0,
             dither_off: 0.002 * 17.0 / 7.0,
             swing_gate: 0.008,
             hold_ff: 0.0,
             dither_acc_max: 25.0,
-            dither_need_gain: 2.0,
-            dither_roll_share: 0.9,
+            dither_need_gain: 2.5,
+            dither_roll_share: 0.95,
             dither_push_h3: 1.0,
             roll_across_weight: 3.0,
             h_design: 0.01,
+            // (L26) 1/30 s: 300 N.m/s at the limits of 5 N.m; the dither's largest rate, b w^2 / k1
+            // times w, is 0.95 * 5 N.m * 45 rad/s = 214 N.m/s there (law2-research.md, R7)
+            tau1_ramp: 1.0 / 30.0,
         }
     }
 }
@@ -599,7 +610,7 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // dither starts when |a_perp| exceeds dither_on and stops when both its terms, the tilt
             // across u and its rate, are below dither_off (so a small residual is left alone and a
             // started correction is finished, not stopped where the two cancel on the way); b ramps
-            // up with |A| to b_max: dither_roll, or less where dither_roll_share (90 %) of the roll budget (L8) cannot swing it.
+            // up with |A| to b_max: dither_roll, or less where dither_roll_share (95 %) of the roll budget (L8) cannot swing it.
             let b_max = pr.dither_roll.min(pr.dither_roll_share * a_rl / (pr.dither_w * pr.dither_w));
             // (L18b) the push's waveform (sin + h/9 sin 3) / (1 - h/9) has the peak 1 and the
             // fundamental 1 / (1 - h/9): the mean push across u is that times |kappa| A b / 2
@@ -637,7 +648,12 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
         }
     };
     let tau2 = (au / pr.k2).clamp(-pr.tau2_max, pr.tau2_max);
-    let tau1 = tau1.clamp(-pr.tau1_max, pr.tau1_max); // no integrator anywhere: no wind-up
+    let mut tau1 = tau1.clamp(-pr.tau1_max, pr.tau1_max); // no integrator anywhere: no wind-up
+    // (L26) tau1 ramps: at most 2 A_r / k1 per tau1_ramp; the observer (L5) is fed what is applied
+    let d = 2.0 * a_rl / (pr.k1.abs() * pr.tau1_ramp) * h;
+    if d > 0.0 && d.is_finite() {
+        tau1 = n.tau1_prev + (tau1 - n.tau1_prev).clamp(-d, d);
+    }
     n.tau1_prev = tau1;
     (Output { tau1, tau2, mode: n.mode, sy, sz, s1, gamma: gam, chi }, n)
 }

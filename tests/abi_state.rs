@@ -450,7 +450,8 @@ fn a_restored_state_brings_back_its_parameters_into_the_law() {
     // variables): restoring an FMU state taken before a tunable change must bring the law back
     // to the old parameters, for the paper's law and for law 2.
     let c = controller();
-    for (law, tunable, output) in [(0, "c1", "s1"), (2, "law2_k_reach", "tau2"), (2, "law2_c_orient", "tau1")] {
+    // (law 2's tau1 ramps from 0 (L26), so its first step shows c_orient in ORIENT's surface s1)
+    for (law, tunable, output) in [(0, "c1", "s1"), (2, "law2_k_reach", "tau2"), (2, "law2_c_orient", "s1")] {
         let i = c.instance(&format!("restore-params-{law}-{tunable}"));
         assert_eq!(i.set_integer(&[c.vr("law")], &[law]), OK);
         i.init();

@@ -153,7 +153,7 @@ fn paper_run(pr: &Params, h: f64, t_end: f64) -> (f64, f64) {
 /// smoothly; with the 10 ms gains it switches at the sample rate and does not get there.
 #[test]
 fn above_ten_ms_the_stretched_gains_still_reach_the_target_smoothly() {
-    let unlimited = Params { tau1_max: 1e9, tau2_max: 1e9, ..params() };
+    let unlimited = Params { tau1_max: 1e9, tau2_max: 1e9, tau1_ramp: 0.0, ..params() };
     for h in [0.015, 0.02] {
         let (err, rate) = paper_run(&unlimited, h, 4.0);
         assert!(err < 0.01, "h = {h}: error {err} over the last second");
@@ -278,17 +278,18 @@ fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
 
 /// (L18b) The flat-top push along u, (sin + sin 3 / 9) / (8 / 9), has the sinusoid's peak and a
 /// fundamental 9/8 of it: at the same cap on tau2's dither part, 12 % more mean push across u.
-/// A constant psi'' disturbance across u (as above) of 0.05 rad/s2 at 1 ms and 0.07 rad/s2 at
-/// 10 ms is held within half the band by the flat top (measured 9.5 and 9.8 mrad over the last
-/// second) and carries the sinusoid's hold out of it (49 and 113 mrad).
+/// A constant psi'' disturbance across u (as above) of 0.065 rad/s2 at 1 ms and 0.085 rad/s2 at
+/// 10 ms is held within 15 mrad by the flat top (measured 12.3 mrad at both over the last second,
+/// the dither's 9 mrad of roll included) and carries the sinusoid's hold out of the band (50 and
+/// 41 mrad). (With the dither's 8 mrad of roll before (L26), the same at 0.05 and 0.07 rad/s2.)
 #[test]
 fn the_flat_top_push_holds_more_across_u_than_the_sinusoid() {
     let sine = Params { dither_push_h3: 0.0, ..params() };
-    for (d3, h) in [(0.05, 1e-3), (0.07, 1e-2)] {
+    for (d3, h) in [(0.065, 1e-3), (0.085, 1e-2)] {
         let flat = run(&params(), 0.0, 0.0, [0.0, 0.0, d3], h, 8.0);
         let sin = run(&sine, 0.0, 0.0, [0.0, 0.0, d3], h, 8.0);
         eprintln!("d3 = {d3} at h = {h}: flat top {:.4} rad, sinusoid {:.4} rad", flat.final_error, sin.final_error);
-        assert!(flat.held && flat.final_error < 0.01, "h = {h}: the flat top left {} rad", flat.final_error);
+        assert!(flat.held && flat.final_error < 0.015, "h = {h}: the flat top left {} rad", flat.final_error);
         assert!(flat.max_tau.0 <= params().tau1_max && flat.max_tau.1 <= params().tau2_max);
         assert!(sin.final_error > 0.02, "h = {h}: the sinusoid held it too ({} rad): the test shows nothing", sin.final_error);
     }
@@ -388,7 +389,8 @@ fn approach(pr: &Params, phi0: f64, tilt: (f64, f64), d3: f64) -> (usize, f64) {
 /// (L11c) Where MOVE leaves a small tilt across u, ROLL takes it instead of a re-plan (whose roll
 /// of up to 2 rad ROLL would undo, leaving u where it was). Over 15 starts under 0.1 rad/s2 across
 /// the target's y-z plane: never more re-plans than without the handover, and in sum less than half
-/// (measured 8 against 25); undisturbed, where MOVE leaves nothing across u, the same runs.
+/// (measured 6 against 23; 8 against 25 before (L26)'s ramps); undisturbed, where MOVE leaves
+/// nothing across u, the same runs.
 #[test]
 fn move_hands_a_small_tilt_across_u_to_roll() {
     let old = Params { roll_handover: 0.0, ..params() };
@@ -405,4 +407,59 @@ fn move_hands_a_small_tilt_across_u_to_roll() {
         }
     }
     assert!(2 * sum_new < sum_old, "{sum_new} re-plans in sum against {sum_old} without the handover");
+}
+
+/// RMS of `x` minus its centred 25 ms moving average, from 1 s on (the Monte Carlo's chattering
+/// amplitude, study/metrics.py).
+fn high_frequency_rms(x: &[f64], h: f64) -> f64 {
+    let n = ((0.025 / h).round() as usize | 1).max(3);
+    let half = n / 2;
+    let from = ((1.0 / h).round() as usize).max(half);
+    let r: Vec<f64> = (from..x.len() - half).map(|i| x[i] - x[i - half..=i + half].iter().sum::<f64>() / n as f64).collect();
+    (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt()
+}
+
+/// (L26) tau1 crosses the roll budget's range in tau1_ramp at the fastest (300 N.m/s), so the approach's steps (a switch of phase,
+/// a braking curve's turn: up to 4.8 N.m in one 1 ms step without the ramp) become ramps, with the
+/// same outcome; the dither's own rate is below it. Over 8 starts, undisturbed and under a
+/// constant 0.1 rad/s2 across the target's y-z plane: the rate holds everywhere, every run is
+/// in HOLD at 8 s with its final error within 5 mrad of the run without the ramp, and the
+/// chattering amplitude is lower in sum.
+#[test]
+fn tau1_ramps_instead_of_stepping() {
+    let pr = params();
+    let old = Params { tau1_ramp: 0.0, ..pr };
+    let h = 1e-3;
+    let rate = 2.0 * (pr.k1 * pr.tau1_max).min(pr.acc_cap) / pr.k1 / pr.tau1_ramp; // 300 N.m/s
+    let record = |pr: &Params, euler: [f64; 3], d3: f64| {
+        let mut tau1 = Vec::with_capacity(8000);
+        let mut end = (0, 0.0f64);
+        from_rest::<()>(pr, euler, d3, |i, _, after, out, _, x| {
+            tau1.push(out.tau1);
+            if i == 7999 {
+                // the attitude's error: angles modulo 2 pi
+                let wrap = |e: f64| (e + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+                end = (after.mode, x.euler.iter().fold(0.0f64, |a, e| a.max(wrap(*e).abs())));
+            }
+            None
+        });
+        (tau1, end)
+    };
+    let fastest = |t: &[f64]| t.windows(2).fold(0.0f64, |a, w| a.max((w[1] - w[0]).abs() / h));
+    let (mut hf_new, mut hf_old, mut step_old) = (0.0, 0.0, 0.0f64);
+    for euler in [[1.0, 0.4, -0.8], [-2.5, 0.2, 0.6], [0.3, -0.7, 2.0], [2.8, 0.6, -2.4]] {
+        for d3 in [0.0, 0.1] {
+            let ((a, end_a), (b, end_b)) = (record(&pr, euler, d3), record(&old, euler, d3));
+            let (ra, rb) = (fastest(&a), fastest(&b));
+            eprintln!("{euler:?}, d3 = {d3}: fastest tau1 {ra:.0} N.m/s ({rb:.0} without the ramp); HF RMS {:.3} ({:.3}) N.m; at 8 s mode {} error {:.4} ({} {:.4})", high_frequency_rms(&a, h), high_frequency_rms(&b, h), end_a.0, end_a.1, end_b.0, end_b.1);
+            assert!(ra <= rate * (1.0 + 1e-9), "{euler:?}, d3 = {d3}: tau1 changed at {ra} N.m/s");
+            assert!(end_a.0 == MODE_HOLD && end_b.0 == MODE_HOLD, "{euler:?}, d3 = {d3}: modes {} and {} at 8 s", end_a.0, end_b.0);
+            assert!((end_a.1 - end_b.1).abs() < 5e-3, "{euler:?}, d3 = {d3}: final error {} against {}", end_a.1, end_b.1);
+            hf_new += high_frequency_rms(&a, h);
+            hf_old += high_frequency_rms(&b, h);
+            step_old = step_old.max(rb);
+        }
+    }
+    assert!(step_old > 3.0 * rate, "without the ramp tau1 changed at {step_old} N.m/s at most: nothing to ramp");
+    assert!(hf_new < hf_old, "chattering amplitude {hf_new} with the ramp against {hf_old} without");
 }

@@ -86,20 +86,21 @@ class Params:
         # the gains of before issue 22 rescaled from 1 + kappa to kappa, until 2026-12-20)
         self.hold_kp_across = 7.0         # 1/s^2
         self.hold_kd_across = 7.0         # 1/s
-        self.dither_roll = 0.008   # rad: dither roll amplitude
-        self.dither_roll_share = 0.9  # share of the roll budget k1 tau1max the dither's roll may take
+        self.dither_roll = 0.009   # rad: dither roll amplitude
+        self.dither_roll_share = 0.95  # share of the roll budget k1 tau1max the dither's roll may take
         self.dither_push_h3 = 1.0     # (L18b) third harmonic in the dither's push: 1 = flat top
         self.roll_across_weight = 3.0  # (L15c) ROLL's weight on the tilt across the hold's u
         self.dither_w = 45.0       # rad/s: dither angular frequency
-        self.dither_acc = 10.0     # rad/s^2: largest dither part of k2 tau2
+        self.dither_acc = 12.0     # rad/s^2: largest dither part of k2 tau2
         self.dither_gate = 0.3     # share of dither_acc above which the roll amplitude is full
         self.dither_on = 0.012 * 17.0 / 7.0   # rad/s^2: the dither starts above this across-u demand
         self.dither_off = 0.002 * 17.0 / 7.0  # rad/s^2: ... and stops below this one
         self.swing_gate = 0.008    # rad: (L23) largest identified forced swing HOLD follows; 0 = none
         self.hold_ff = 0.0         # (L24) share of the fought components fed forward across u (off: docs/law2.md)
         self.dither_acc_max = 25.0  # rad/s^2: (L25) the largest cap the fought components' need may ask for
-        self.dither_need_gain = 2.0  # (L25) the cap: this times the A that cancels their peak push
+        self.dither_need_gain = 2.5  # (L25) the cap: this times the A that cancels their peak push
         self.h_design = 0.01       # s: longest step the gains are made for (L19)
+        self.tau1_ramp = 1.0 / 30.0  # s: (L26) shortest time for tau1 to cross -A_r/k1..A_r/k1; 0 = none
         for k, v in kw.items():
             if not hasattr(self, k):
                 raise KeyError(k)
@@ -617,6 +618,10 @@ def step(P, st, inp, h, seen=None):
         tau1 = -acc / P.k1
     tau2 = clamp(Au / P.k2, -P.tau2_max, P.tau2_max)
     tau1 = clamp(tau1, -P.tau1_max, P.tau1_max)     # no integrator anywhere -> no wind-up
+    # (L26) tau1 ramps: at most 2 A_r / k1 per tau1_ramp; the observer (L5) is fed what is applied
+    d = 2.0 * A_r / (abs(P.k1) * P.tau1_ramp) * h if P.tau1_ramp > 0.0 and P.k1 != 0.0 else math.inf
+    if 0.0 < d < math.inf:
+        tau1 = n.tau1_prev + clamp(tau1 - n.tau1_prev, -d, d)
     n.tau1_prev = tau1
     gate = 1.0
 

@@ -51,11 +51,12 @@ def reference_loop(stop, h, tau1_max, tau2_max, dist=None, **tuning):
 
 
 # The disturbed cases end in HOLD with the dither working against a disturbance (L16)-(L18), the
-# second with the dither's cap set through law2_dither_acc. The last case runs at 20 ms, where
-# the law stretches its gains (L19).
+# second with the dither's cap set through law2_dither_acc; they run 5 s so that the identifier's
+# first fit, and the swing HOLD follows, comes in the run (at 4.7 s with tau1's ramp (L26), at
+# 3.8 s without). The last case runs at 20 ms, where the law stretches its gains (L19).
 @pytest.mark.parametrize("limits, stop, scale, h, dither_acc", [
-    ((5.0, 10.0), 1.5, 0.0, 1e-3, None), ((1e9, 1e9), 1.5, 0.0, 1e-3, None), ((5.0, 10.0), 4.0, 0.3, 1e-3, None),
-    ((5.0, 10.0), 4.0, 0.3, 1e-3, 20.0), ((1e9, 1e9), 3.0, 0.0, 2e-2, None)])
+    ((5.0, 10.0), 1.5, 0.0, 1e-3, None), ((1e9, 1e9), 1.5, 0.0, 1e-3, None), ((5.0, 10.0), 5.0, 0.3, 1e-3, None),
+    ((5.0, 10.0), 5.0, 0.3, 1e-3, 20.0), ((1e9, 1e9), 3.0, 0.0, 2e-2, None)])
 def test_fmu_law2_follows_the_reference_design(plant_fmu, controller_fmu, limits, stop, scale, h, dither_acc):
     tuning = {} if dither_acc is None else {"dither_acc": dither_acc}
     want, modes, swings = reference_loop(stop, h, *limits, dist=disturbance(scale), **tuning)
