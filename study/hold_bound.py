@@ -71,7 +71,7 @@ def sinusoid_push(push, roll):
     return ACROSS_PER_PRODUCT * push * roll / 2
 
 
-LAW2_DITHER = sinusoid_push(10.0, 0.006)  # law 2's base cap and roll when the bound was corrected (issue 22; the roll is 8 mrad since the hold redesign, src/law2.rs (L18), and the push a flat top since (L18b), 0.0765 rad/s2 at the base cap): 0.051 rad/s2
+LAW2_DITHER = sinusoid_push(10.0, 0.006)  # law 2's base cap and roll when the bound was corrected (issue 22; the roll is 8.7 mrad and the base cap 12 rad/s2 since (L26), src/law2.rs (L18), and the push a flat top since (L18b), 0.100 rad/s2 at the base cap): 0.051 rad/s2
 # Waveform-free: |kappa <phi a_u>| <= |kappa| b k2 tau2max and |kappa <p' s>| <= |kappa| s k1 tau1max
 # (the Monte Carlo's limits).
 PUSH_PER_SWING = ACROSS_PER_PRODUCT * mc.K1 * mc.TAU1_MAX  # 1/s2: 31.5
