@@ -187,7 +187,7 @@
       description="Law 2: roll error chi about the body x axis (L4); 0 under laws 0 and 1">
       <Real unit="rad"/></ScalarVariable>
     <ScalarVariable name="law2_dither_acc" valueReference="44" causality="parameter" variability="tunable" initial="exact"
-      description="Law 2: base cap on the amplitude of HOLD's across-u dither in tau2 (L18); where the identifier finds a slow push to fight, the cap grows to what it needs, up to 25 rad/s2 (L25); 0 = no dither (docs/law2.md, section 5)">
+      description="Law 2: base cap on the amplitude of HOLD's across-u dither in tau2 (L18); where the identifier finds a slow push to fight, the cap grows to what it needs, up to 35 rad/s2 (L25); 0 = no dither (docs/law2.md, section 5)">
       <Real unit="rad/s2" start="12" min="0"/></ScalarVariable>
     <ScalarVariable name="law2_swing_gate" valueReference="45" causality="parameter" variability="tunable" initial="exact"
       description="Law 2: HOLD follows the forced swing across u of each disturbance component its identifier has found, up to this size (L20)-(L23); of a larger one, the share that fits; the rest is fought (L23), (L25). 0 = follow none (no identifier)">

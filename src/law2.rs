@@ -202,7 +202,10 @@ impl Default for Params {
             dither_off: 0.002 * 17.0 / 7.0,
             swing_gate: 0.008,
             hold_ff: 0.0,
-            dither_acc_max: 25.0,
+            // above k2 tau2max (26.6 rad/s2 at the plant's k2): where the need asks for it, tau2's
+            // clip makes the flat-top push a trapezoid, whose fundamental grows towards 4/pi of the
+            // limit (25 until 2026-12-20; law2-research.md, R7)
+            dither_acc_max: 35.0,
             dither_need_gain: 2.5,
             dither_roll_share: 0.95,
             dither_push_h3: 1.0,

@@ -256,11 +256,14 @@ fn a_closed_gate_is_law_2_without_the_identifier() {
 /// (L23)-(L25) A slow disturbance across u whose swing is too large to follow whole: HOLD follows
 /// the share of it that fits in the swing gate (8 mrad) and fights the rest with a dither sized
 /// from the identified push. d3 = 0.05 rad/s2 at 0.25 Hz (a 20 mrad swing): over the last 2 s of
-/// 10 s the error stays in the 0.02 rad band at 1 ms and 10 ms (measured 8.5 and 9.2 mrad; 20.1
+/// 10 s the error stays in the 0.02 rad band at 1 ms and 10 ms (measured 9.1 and 9.9 mrad; 20.1
 /// mrad at 1 ms, out of the band, when a component above the gate was fought whole). d3 = 0.12
-/// rad/s2 at 0.3 Hz (34 mrad) at 1 ms: held at 10.6 mrad; with the dither's cap held at
-/// dither_acc (dither_acc_max = 0) the error over the last 2 s is 36 mrad, out of the band (at
-/// 0.1 rad/s2, the figure before the flat-top push (L18b), the capped dither now holds 21 mrad).
+/// rad/s2 at 0.3 Hz (34 mrad) at 1 ms: held at 10.9 mrad; with the dither's cap held at
+/// dither_acc (dither_acc_max = 0) the error over the last 2 s is 24.5 mrad, out of the band (36
+/// mrad with the base cap of 10 rad/s2 and the 8 mrad roll before (L26)). And the cap may ask for
+/// more than tau2 can give (dither_acc_max 35 rad/s2 against k2 tau2max = 26.6): d3 = 0.25 rad/s2
+/// at 0.45 Hz (31 mrad) at 1 ms is held at 17.4 mrad, and with the cap at 25 rad/s2, a push that
+/// never reaches tau2's limit, the hold leaves the band (21.9 mrad).
 #[test]
 fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     for h in [1e-3, 1e-2] {
@@ -274,6 +277,11 @@ fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     eprintln!("0.12 rad/s2 at 0.3 Hz: sized {sized:.4} rad, cap at dither_acc {capped:.4} rad");
     assert!(sized < 0.02, "{sized} rad with the sized dither");
     assert!(capped > 0.02, "the cap at dither_acc held it too ({capped} rad): the test shows nothing");
+    let (clipped, left) = swing_run_with(params(), 0.25, 0.45, 1e-3, 10.0);
+    let (within, _) = swing_run_with(Params { dither_acc_max: 25.0, ..params() }, 0.25, 0.45, 1e-3, 10.0);
+    eprintln!("0.25 rad/s2 at 0.45 Hz: cap 35 {clipped:.4} rad, cap 25 {within:.4} rad");
+    assert!(clipped < 0.02 && left == 0, "{clipped} rad with the cap of 35 rad/s2 (left HOLD {left} steps)");
+    assert!(within > 0.02, "the cap of 25 rad/s2 held it too ({within} rad): the test shows nothing");
 }
 
 /// (L18b) The flat-top push along u, (sin + sin 3 / 9) / (8 / 9), has the sinusoid's peak and a
@@ -463,3 +471,4 @@ fn tau1_ramps_instead_of_stepping() {
     assert!(step_old > 3.0 * rate, "without the ramp tau1 changed at {step_old} N.m/s at most: nothing to ramp");
     assert!(hf_new < hf_old, "chattering amplitude {hf_new} with the ramp against {hf_old} without");
 }
+

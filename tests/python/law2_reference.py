@@ -97,7 +97,7 @@ class Params:
         self.dither_off = 0.002 * 17.0 / 7.0  # rad/s^2: ... and stops below this one
         self.swing_gate = 0.008    # rad: (L23) largest identified forced swing HOLD follows; 0 = none
         self.hold_ff = 0.0         # (L24) share of the fought components fed forward across u (off: docs/law2.md)
-        self.dither_acc_max = 25.0  # rad/s^2: (L25) the largest cap the fought components' need may ask for
+        self.dither_acc_max = 35.0  # rad/s^2: (L25) the largest cap the fought components' need may ask for
         self.dither_need_gain = 2.5  # (L25) the cap: this times the A that cancels their peak push
         self.h_design = 0.01       # s: longest step the gains are made for (L19)
         self.tau1_ramp = 1.0 / 30.0  # s: (L26) shortest time for tau1 to cross -A_r/k1..A_r/k1; 0 = none
