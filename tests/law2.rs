@@ -6,7 +6,7 @@
 //! identifier it lets a disturbance's forced swing happen instead of fighting it (L20)-(L23).
 
 use spherical_hsmc::closed_loop::measure;
-use spherical_hsmc::hsmc::Measurement;
+use spherical_hsmc::hsmc::{wrap_pi, Measurement};
 use spherical_hsmc::law2::{self, Internal, Params, MODE_HOLD};
 use spherical_hsmc::plant::{Gains, Inputs, SleeveModel, State};
 
@@ -427,9 +427,9 @@ fn high_frequency_rms(x: &[f64], h: f64) -> f64 {
     (r.iter().map(|v| v * v).sum::<f64>() / r.len() as f64).sqrt()
 }
 
-/// (L26) tau1 crosses the roll budget's range in tau1_ramp at the fastest (300 N.m/s), so the approach's steps (a switch of phase,
-/// a braking curve's turn: up to 4.8 N.m in one 1 ms step without the ramp) become ramps, with the
-/// same outcome; the dither's own rate is below it. Over 8 starts, undisturbed and under a
+/// (L26) tau1 crosses the roll budget's range in tau1_ramp at the fastest (300 N.m/s), so the
+/// approach's steps (a switch of phase, a braking curve's turn: up to 4.8 N.m in one 1 ms step
+/// without the ramp) become ramps, with the same outcome; the dither's own rate is below it. Over 8 starts, undisturbed and under a
 /// constant 0.1 rad/s2 across the target's y-z plane: the rate holds everywhere, every run is
 /// in HOLD at 8 s with its final error within 5 mrad of the run without the ramp, and the
 /// chattering amplitude is lower in sum.
@@ -446,8 +446,7 @@ fn tau1_ramps_instead_of_stepping() {
             tau1.push(out.tau1);
             if i == 7999 {
                 // the attitude's error: angles modulo 2 pi
-                let wrap = |e: f64| (e + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-                end = (after.mode, x.euler.iter().fold(0.0f64, |a, e| a.max(wrap(*e).abs())));
+                end = (after.mode, x.euler.iter().fold(0.0f64, |a, e| a.max(wrap_pi(*e).abs())));
             }
             None
         });
@@ -471,4 +470,3 @@ fn tau1_ramps_instead_of_stepping() {
     assert!(step_old > 3.0 * rate, "without the ramp tau1 changed at {step_old} N.m/s at most: nothing to ramp");
     assert!(hf_new < hf_old, "chattering amplitude {hf_new} with the ramp against {hf_old} without");
 }
-
