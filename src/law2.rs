@@ -128,6 +128,11 @@ pub struct Params {
     /// sin 3) / (1 - h/9), the same peak A, a fundamental (hence mean push across u) 1 / (1 - h/9)
     /// times the sinusoid's (9/8 at h = 1); 1 = flat top, 0 = the sinusoid of (L18).
     pub dither_push_h3: f64,
+    /// (L18c) Share of a third harmonic in the dither's roll acceleration, as dither_push_h3 in
+    /// the push: the same peak of tau1, a roll (hence mean push across u) up to 9/8 times the
+    /// sinusoid's. It comes in as (L25)'s cap grows from dither_acc to tau2's limit k2 tau2max,
+    /// and only where a step has 20 or more samples of the harmonic (10 or fewer: none).
+    pub dither_roll_h3: f64,
     /// (L15c) ROLL fits its push along the sweeping u to a tilt demand weighed this much more
     /// across the hold's u (the one HOLD starts with) than along it; 1 = the projection of (L15b).
     pub roll_across_weight: f64,
@@ -135,8 +140,9 @@ pub struct Params {
     /// stretched in time by h_design / h.
     pub h_design: f64,
     /// (L26) The shortest time [s] in which tau1 may cross the range of the roll budget (L8),
-    /// -A_r / k1 to A_r / k1; 0 = no ramp. The dither's own rate stays below it, so only the
-    /// steps of the approach (a switch of phase, a braking curve's turn) become ramps.
+    /// -A_r / k1 to A_r / k1; 0 = no ramp. The dither's own rate stays below it (but for the
+    /// steepest 7 % of (L18c)'s flat top at its full share), so only the steps of the approach (a
+    /// switch of phase, a braking curve's turn) become ramps.
     pub tau1_ramp: f64,
 }
 
@@ -209,6 +215,8 @@ impl Default for Params {
             dither_need_gain: 2.5,
             dither_roll_share: 0.95,
             dither_push_h3: 1.0,
+            // (L18c) 2026-12-20 (law2-research.md, R8)
+            dither_roll_h3: 1.0,
             roll_across_weight: 3.0,
             h_design: 0.01,
             // (L26) 1/30 s: 300 N.m/s at the limits of 5 N.m; the dither's largest rate, b w^2 / k1
@@ -618,10 +626,17 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // (L18b) the push's waveform (sin + h/9 sin 3) / (1 - h/9) has the peak 1 and the
             // fundamental 1 / (1 - h/9): the mean push across u is that times |kappa| A b / 2
             let u_peak = 1.0 - pr.dither_push_h3 / 9.0;
-            let turn = (kap1 - 1.0).abs() * b_max / u_peak; // |kappa| b_max times the fundamental
+            let turn0 = (kap1 - 1.0).abs() * b_max / u_peak; // |kappa| b_max times the fundamental
             // (L25) the cap: dither_acc, or what the fought components need (dither_need_gain times
             // the A that cancels their peak push), up to dither_acc_max; dither_acc = 0: no dither
-            let cap = if turn > 0.0 && pr.dither_acc > 0.0 { pr.dither_acc.max(pr.dither_acc_max.min(2.0 * pr.dither_need_gain * need / turn)) } else { pr.dither_acc };
+            let cap = if turn0 > 0.0 && pr.dither_acc > 0.0 { pr.dither_acc.max(pr.dither_acc_max.min(2.0 * pr.dither_need_gain * need / turn0)) } else { pr.dither_acc };
+            // (L18c) the roll's third harmonic: in as the cap nears tau2's limit (where the push
+            // alone runs out), out where a step has too few samples of it (10 ms: 4.7)
+            let in_need = if a_t > pr.dither_acc { ((cap - pr.dither_acc) / (a_t - pr.dither_acc)).clamp(0.0, 1.0) } else { 1.0 };
+            let in_samples = ((TAU / (3.0 * pr.dither_w * h) - 10.0) / 10.0).clamp(0.0, 1.0);
+            let g = pr.dither_roll_h3 * in_need * in_samples;
+            let r_peak = 1.0 - g / 9.0;
+            let turn = turn0 / r_peak;
             let ramp = pr.dither_gate * cap;
             if a_perp.abs() > pr.dither_on {
                 n.dither = 1;
@@ -642,11 +657,13 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             let b = b_max * share;
             n.phase = (n.phase + pr.dither_w * h) % TAU;
             let (sp, cp) = n.phase.sin_cos();
-            au += a_dith * share * (sp + pr.dither_push_h3 / 9.0 * (3.0 * n.phase).sin()) / u_peak;
-            // (L16) roll tracks chi_d: chi'' = -k1 tau1
+            let (s3, c3) = (3.0 * n.phase).sin_cos();
+            au += a_dith * share * (sp + pr.dither_push_h3 / 9.0 * s3) / u_peak;
+            // (L16) roll tracks chi_d: chi'' = -k1 tau1; (L18c) chi_d = b (sin + g/81 sin 3) / r_peak,
+            // whose acceleration -b w^2 (sin + g/9 sin 3) / r_peak has the peak b w^2
             let w = pr.dither_w;
-            let e_chi = chi - b * sp;
-            let acc = -b * w * w * sp - pr.hold_kp_roll * e_chi - pr.hold_kd_roll * (-p - b * w * cp);
+            let e_chi = chi - b * (sp + g / 81.0 * s3) / r_peak;
+            let acc = -b * w * w * (sp + g / 9.0 * s3) / r_peak - pr.hold_kp_roll * e_chi - pr.hold_kd_roll * (-p - b * w * (cp + g / 27.0 * c3) / r_peak);
             (-acc / pr.k1, e_chi)
         }
     };

@@ -263,7 +263,10 @@ fn a_closed_gate_is_law_2_without_the_identifier() {
 /// mrad with the base cap of 10 rad/s2 and the 8 mrad roll before (L26)). And the cap may ask for
 /// more than tau2 can give (dither_acc_max 35 rad/s2 against k2 tau2max = 26.6): d3 = 0.25 rad/s2
 /// at 0.45 Hz (31 mrad) at 1 ms is held at 17.4 mrad, and with the cap at 25 rad/s2, a push that
-/// never reaches tau2's limit, the hold leaves the band (21.9 mrad).
+/// never reaches tau2's limit, the hold leaves the band (21.9 mrad); both with the sinusoidal roll,
+/// so that the cap alone decides. (L18c) Where the push is at tau2's limit, the roll's flat top
+/// gives the rest: d3 = 0.28 rad/s2 at 0.45 Hz is held at 19.2 mrad, and leaves the band with the
+/// sinusoidal roll (20.8 mrad).
 #[test]
 fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     for h in [1e-3, 1e-2] {
@@ -277,11 +280,17 @@ fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     eprintln!("0.12 rad/s2 at 0.3 Hz: sized {sized:.4} rad, cap at dither_acc {capped:.4} rad");
     assert!(sized < 0.02, "{sized} rad with the sized dither");
     assert!(capped > 0.02, "the cap at dither_acc held it too ({capped} rad): the test shows nothing");
-    let (clipped, left) = swing_run_with(params(), 0.25, 0.45, 1e-3, 10.0);
-    let (within, _) = swing_run_with(Params { dither_acc_max: 25.0, ..params() }, 0.25, 0.45, 1e-3, 10.0);
+    let sine_roll = Params { dither_roll_h3: 0.0, ..params() };
+    let (clipped, left) = swing_run_with(sine_roll, 0.25, 0.45, 1e-3, 10.0);
+    let (within, _) = swing_run_with(Params { dither_acc_max: 25.0, ..sine_roll }, 0.25, 0.45, 1e-3, 10.0);
     eprintln!("0.25 rad/s2 at 0.45 Hz: cap 35 {clipped:.4} rad, cap 25 {within:.4} rad");
     assert!(clipped < 0.02 && left == 0, "{clipped} rad with the cap of 35 rad/s2 (left HOLD {left} steps)");
     assert!(within > 0.02, "the cap of 25 rad/s2 held it too ({within} rad): the test shows nothing");
+    let (flat, left) = swing_run_with(params(), 0.28, 0.45, 1e-3, 10.0);
+    let (sine, _) = swing_run_with(sine_roll, 0.28, 0.45, 1e-3, 10.0);
+    eprintln!("0.28 rad/s2 at 0.45 Hz: flat-top roll {flat:.4} rad, sinusoidal roll {sine:.4} rad");
+    assert!(flat < 0.02 && left == 0, "{flat} rad with the roll's flat top (left HOLD {left} steps)");
+    assert!(sine > 0.02, "the sinusoidal roll held it too ({sine} rad): the test shows nothing");
 }
 
 /// (L18b) The flat-top push along u, (sin + sin 3 / 9) / (8 / 9), has the sinusoid's peak and a
@@ -470,3 +479,4 @@ fn tau1_ramps_instead_of_stepping() {
     assert!(step_old > 3.0 * rate, "without the ramp tau1 changed at {step_old} N.m/s at most: nothing to ramp");
     assert!(hf_new < hf_old, "chattering amplitude {hf_new} with the ramp against {hf_old} without");
 }
+

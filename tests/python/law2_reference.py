@@ -89,6 +89,7 @@ class Params:
         self.dither_roll = 0.009   # rad: dither roll amplitude
         self.dither_roll_share = 0.95  # share of the roll budget k1 tau1max the dither's roll may take
         self.dither_push_h3 = 1.0     # (L18b) third harmonic in the dither's push: 1 = flat top
+        self.dither_roll_h3 = 1.0     # (L18c) third harmonic in the dither's roll acceleration, as the cap nears tau2's limit
         self.roll_across_weight = 3.0  # (L15c) ROLL's weight on the tilt across the hold's u
         self.dither_w = 45.0       # rad/s: dither angular frequency
         self.dither_acc = 12.0     # rad/s^2: largest dither part of k2 tau2
@@ -590,9 +591,15 @@ def step(P, st, inp, h, seen=None):
         b_max = min(P.dither_roll, P.dither_roll_share * A_r / (P.dither_w * P.dither_w))  # within the roll budget
         # (L18b) push waveform (sin + h/9 sin 3) / (1 - h/9): peak 1, fundamental 1 / (1 - h/9)
         u_peak = 1.0 - P.dither_push_h3 / 9.0
-        turn = abs(kap1 - 1.0) * b_max / u_peak  # |kappa| b_max times the fundamental
+        turn0 = abs(kap1 - 1.0) * b_max / u_peak  # |kappa| b_max times the fundamental
         # (L25) the cap: dither_acc, or what the fought components need, up to dither_acc_max
-        cap = max(P.dither_acc, min(P.dither_acc_max, 2.0 * P.dither_need_gain * need / turn)) if turn > 0.0 and P.dither_acc > 0.0 else P.dither_acc
+        cap = max(P.dither_acc, min(P.dither_acc_max, 2.0 * P.dither_need_gain * need / turn0)) if turn0 > 0.0 and P.dither_acc > 0.0 else P.dither_acc
+        # (L18c) the roll's third harmonic: in as the cap nears tau2's limit, out below 20 samples of it
+        in_need = clamp((cap - P.dither_acc) / (A_t - P.dither_acc), 0.0, 1.0) if A_t > P.dither_acc else 1.0
+        in_samples = clamp((TWO_PI / (3.0 * P.dither_w * h) - 10.0) / 10.0, 0.0, 1.0)
+        g = P.dither_roll_h3 * in_need * in_samples
+        r_peak = 1.0 - g / 9.0
+        turn = turn0 / r_peak
         ramp = P.dither_gate * cap
         if abs(a_perp) > P.dither_on:       # hysteresis: start above dither_on, stop when the tilt
             n.dither = 1                    # across u and its rate are both below dither_off
@@ -610,11 +617,12 @@ def step(P, st, inp, h, seen=None):
         b = b_max * share
         n.phase = math.fmod(n.phase + P.dither_w * h, TWO_PI)
         sp = math.sin(n.phase); cp = math.cos(n.phase)
-        Au += a_dith * share * (sp + P.dither_push_h3 / 9.0 * math.sin(3.0 * n.phase)) / u_peak
-        # (L16) roll tracks chi_d: chi'' = -k1 tau1
+        s3 = math.sin(3.0 * n.phase); c3 = math.cos(3.0 * n.phase)
+        Au += a_dith * share * (sp + P.dither_push_h3 / 9.0 * s3) / u_peak
+        # (L16) roll tracks chi_d: chi'' = -k1 tau1; (L18c) chi_d = b (sin + g/81 sin 3) / r_peak
         w = P.dither_w
-        s1 = chi - b * sp
-        acc = -b * w * w * sp - P.hold_kp_roll * s1 - P.hold_kd_roll * (-p - b * w * cp)
+        s1 = chi - b * (sp + g / 81.0 * s3) / r_peak
+        acc = -b * w * w * (sp + g / 9.0 * s3) / r_peak - P.hold_kp_roll * s1 - P.hold_kd_roll * (-p - b * w * (cp + g / 27.0 * c3) / r_peak)
         tau1 = -acc / P.k1
     tau2 = clamp(Au / P.k2, -P.tau2_max, P.tau2_max)
     tau1 = clamp(tau1, -P.tau1_max, P.tau1_max)     # no integrator anywhere -> no wind-up
