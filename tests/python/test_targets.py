@@ -25,7 +25,8 @@ REPORT = ROOT / "target" / "study" / "targets.md"
 REPORT.unlink(missing_ok=True)  # one report per session: the figures of this run only
 # (name, scale, band [Hz], step [s], target, floor): floor = the lower end of the 95 % interval of
 # the figure measured with (L18c), the roll's flat top where the push runs out (docs/law2.md,
-# section 6, 2026-12-20: (A) 96.0 % on 4000 runs, 95.3-96.5 %; 96.5, 99.8, 99.3, 84.5 % on 1000),
+# section 6, 2026-12-20: (A) 96.0 % on 4000 runs, 95.3-96.5 %; 96.5, 99.8, 99.3, 84.5 % on 1000;
+# (C) on 4000 runs 82.0 %, 80.8-83.2 %, whose lower end is below the 1000 runs' 82.1 %),
 # or that of an earlier run where it was higher (before (L18c), with tau1's ramp (L26) and the
 # largest cap of 35 (L25): 94.7, 96.5, 99.8, 99.3, 83.2 %; with the largest cap of 25: 94.1,
 # 96.1, 99.9, 99.5, 82.2 %): floors only go up
