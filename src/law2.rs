@@ -220,7 +220,8 @@ impl Default for Params {
             roll_across_weight: 3.0,
             h_design: 0.01,
             // (L26) 1/30 s: 300 N.m/s at the limits of 5 N.m; the dither's largest rate, b w^2 / k1
-            // times w, is 0.95 * 5 N.m * 45 rad/s = 214 N.m/s there (law2-research.md, R7)
+            // times w, is 0.95 * 5 N.m * 45 rad/s = 214 N.m/s there (law2-research.md, R7), 1.5
+            // times that with (L18c)'s flat top at its full share, whose steepest 7 % it trims
             tau1_ramp: 1.0 / 30.0,
         }
     }

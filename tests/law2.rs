@@ -438,9 +438,10 @@ fn high_frequency_rms(x: &[f64], h: f64) -> f64 {
 
 /// (L26) tau1 crosses the roll budget's range in tau1_ramp at the fastest (300 N.m/s), so the
 /// approach's steps (a switch of phase, a braking curve's turn: up to 4.8 N.m in one 1 ms step
-/// without the ramp) become ramps, with the same outcome; the dither's own rate is below it. Over 8 starts, undisturbed and under a
-/// constant 0.1 rad/s2 across the target's y-z plane: the rate holds everywhere, every run is
-/// in HOLD at 8 s with its final error within 5 mrad of the run without the ramp, and the
+/// without the ramp) become ramps, with the same outcome; the dither's own rate is below it (but
+/// for the steepest 7 % of (L18c)'s flat top at its full share). Over 8 starts, undisturbed and
+/// under a constant 0.1 rad/s2 across the target's y-z plane: the rate holds everywhere, every run
+/// is in HOLD at 8 s with its final error within 5 mrad of the run without the ramp, and the
 /// chattering amplitude is lower in sum.
 #[test]
 fn tau1_ramps_instead_of_stepping() {
@@ -479,4 +480,3 @@ fn tau1_ramps_instead_of_stepping() {
     assert!(step_old > 3.0 * rate, "without the ramp tau1 changed at {step_old} N.m/s at most: nothing to ramp");
     assert!(hf_new < hf_old, "chattering amplitude {hf_new} with the ramp against {hf_old} without");
 }
-
