@@ -8,7 +8,8 @@
 //! - (L21) Every [`Config::refit`] seconds each channel's samples of the last [`Config::window`]
 //!   seconds are fitted by least squares with d(t) = a sin(w t) + b cos(w t) + c, w searched on a
 //!   grid of [`Config::n_freq`] frequencies; for each w the 3 x 3 normal equations are solved, and
-//!   the w that leaves the least residual wins.
+//!   the w that leaves the least residual wins; (L21b) it is then refined between grid points, to the
+//!   vertex of the parabola through its residual and its neighbours'.
 //! - (L22) A fit is kept only if it leaves less than [`Config::max_unexplained`] of the channel's
 //!   variance unexplained: a bias, a ramp or an error of k1, k2 is not mistaken for a swing.
 //!
@@ -276,13 +277,26 @@ impl Identifier {
         let mut out = [Sinusoid::default(); 3];
         for j in 0..3 {
             let mut best = (f64::INFINITY, Sinusoid::default());
+            let mut residuals = [f64::INFINITY; MAX_FREQ];
+            let mut k_best = None;
             for k in 0..nf {
                 let m = [[ss[k], sc[k], s1[k]], [sc[k], cc[k], c1[k]], [s1[k], c1[k], n]];
                 let y = [sd[k][j], cd[k][j], sum[j]];
                 if let Some(x) = solve3(&m, &y) {
                     let sse = sum2[j] - (x[0] * y[0] + x[1] * y[1] + x[2] * y[2]);
+                    residuals[k] = sse;
                     if sse < best.0 {
                         best = (sse, Sinusoid { a: x[0], b: x[1], omega: w0 + k as f64 * dw });
+                        k_best = Some(k);
+                    }
+                }
+            }
+            // (L21b) between grid points: the vertex of the parabola through the best point's
+            // residual and its neighbours', fitted again there and kept if it leaves less
+            if let Some(k) = k_best.filter(|&k| k > 0 && k + 1 < nf) {
+                if let Some(fit) = self.fit_between(j, w0 + k as f64 * dw, dw, [residuals[k - 1], residuals[k], residuals[k + 1]], sum2[j]) {
+                    if fit.0 < best.0 {
+                        best = fit;
                     }
                 }
             }
@@ -297,6 +311,31 @@ impl Identifier {
             }
         }
         out
+    }
+
+    /// (L21b) The fit of channel j at the vertex of the parabola through the residuals [r-, r0, r+]
+    /// at w_k - dw, w_k, w_k + dw (at most half a grid step from w_k), and the residual it leaves;
+    /// None where the three do not bend upwards or the normal equations are singular.
+    fn fit_between(&self, j: usize, w_k: f64, dw: f64, [rm, r0, rp]: [f64; 3], sum2: f64) -> Option<(f64, Sinusoid)> {
+        let bend = rm - 2.0 * r0 + rp;
+        if !(bend > 0.0 && bend.is_finite()) {
+            return None;
+        }
+        let w = w_k + (0.5 * (rm - rp) / bend).clamp(-0.5, 0.5) * dw;
+        let mut m = [[0.0; 3]; 3];
+        let mut y = [0.0; 3];
+        for smp in &self.samples {
+            let (s, c) = (w * smp[0]).sin_cos();
+            let row = [s, c, 1.0];
+            for u in 0..3 {
+                for v in 0..3 {
+                    m[u][v] += row[u] * row[v];
+                }
+                y[u] += row[u] * smp[1 + j];
+            }
+        }
+        let x = solve3(&m, &y)?;
+        Some((sum2 - (x[0] * y[0] + x[1] * y[1] + x[2] * y[2]), Sinusoid { a: x[0], b: x[1], omega: w }))
     }
 }
 
@@ -334,7 +373,7 @@ mod tests {
         let p = id.prediction(6.0).expect("a fit after 6 s");
         for (j, &s) in p.d.iter().enumerate() {
             let (amp, f) = (s.a.hypot(s.b), s.omega / TAU);
-            // the grid's step is 2.15 / 79 = 0.027 Hz: the fit is on the point nearest the truth
+            // within half the grid's step (2.15 / 79 = 0.027 Hz); (L21b) does better, below
             assert!((f - truth[j].1).abs() < 0.014, "channel {j}: {f} Hz");
             assert!((amp - truth[j].0).abs() < 0.1 * truth[j].0, "channel {j}: amplitude {amp}");
             // the phase of the last sample agrees
@@ -342,6 +381,25 @@ mod tests {
             let got = s.a * (s.omega * t).sin() + s.b * (s.omega * t).cos();
             let want = truth[j].0 * (TAU * truth[j].1 * t + truth[j].2).sin();
             assert!((got - want).abs() < 0.15 * truth[j].0, "channel {j}: {got} vs {want}");
+        }
+    }
+
+    #[test]
+    fn between_grid_points_the_frequency_is_refined() {
+        // (L21b) each truth halfway between two grid points (0.05 + (k + 1/2) 2.15 / 79 Hz), where
+        // the grid alone is 0.0136 Hz off, which over the 2 s from the window's middle to its end
+        // turns the phase by 0.17 rad (the amplitude is the block average's, a few % less)
+        let df = 2.15 / 79.0;
+        let truth: [(f64, f64, f64); 3] = std::array::from_fn(|j| (0.2, 0.05 + (10.5 + 20.0 * j as f64) * df, 0.7 * j as f64));
+        let id = run(|t| std::array::from_fn(|j| truth[j].0 * (TAU * truth[j].1 * t + truth[j].2).sin()), 1e-3, 6.0);
+        let p = id.prediction(6.0).expect("a fit after 6 s");
+        for (j, &s) in p.d.iter().enumerate() {
+            let f = s.omega / TAU;
+            assert!((f - truth[j].1).abs() < 0.002, "channel {j}: {f} Hz against {} Hz", truth[j].1);
+            // a sin + b cos = A sin(w t + atan2(b, a)): the phase at the last sample
+            let t = 5.99;
+            let slip = wrap_pi(s.omega * t + s.b.atan2(s.a) - (TAU * truth[j].1 * t + truth[j].2));
+            assert!(slip.abs() < 0.04, "channel {j}: phase {slip} rad off");
         }
     }
 

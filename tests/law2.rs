@@ -256,17 +256,19 @@ fn a_closed_gate_is_law_2_without_the_identifier() {
 /// (L23)-(L25) A slow disturbance across u whose swing is too large to follow whole: HOLD follows
 /// the share of it that fits in the swing gate (8 mrad) and fights the rest with a dither sized
 /// from the identified push. d3 = 0.05 rad/s2 at 0.25 Hz (a 20 mrad swing): over the last 2 s of
-/// 10 s the error stays in the 0.02 rad band at 1 ms and 10 ms (measured 9.1 and 9.9 mrad; 20.1
+/// 10 s the error stays in the 0.02 rad band at 1 ms and 10 ms (measured 9.1 and 9.8 mrad; 20.1
 /// mrad at 1 ms, out of the band, when a component above the gate was fought whole). d3 = 0.12
-/// rad/s2 at 0.3 Hz (34 mrad) at 1 ms: held at 10.9 mrad; with the dither's cap held at
-/// dither_acc (dither_acc_max = 0) the error over the last 2 s is 24.5 mrad, out of the band (36
+/// rad/s2 at 0.3 Hz (34 mrad) at 1 ms: held at 11.5 mrad; with the dither's cap held at
+/// dither_acc (dither_acc_max = 0) the error over the last 2 s is 24.8 mrad, out of the band (36
 /// mrad with the base cap of 10 rad/s2 and the 8 mrad roll before (L26)). And the cap may ask for
 /// more than tau2 can give (dither_acc_max 35 rad/s2 against k2 tau2max = 26.6): d3 = 0.25 rad/s2
-/// at 0.45 Hz (31 mrad) at 1 ms is held at 17.4 mrad, and with the cap at 25 rad/s2, a push that
-/// never reaches tau2's limit, the hold leaves the band (21.9 mrad); both with the sinusoidal roll,
+/// at 0.45 Hz (31 mrad) at 1 ms is held at 16.4 mrad, and with the cap at 25 rad/s2, a push that
+/// never reaches tau2's limit, the hold leaves the band (21.2 mrad); both with the sinusoidal roll,
 /// so that the cap alone decides. (L18c) Where the push is at tau2's limit, the roll's flat top
-/// gives the rest: d3 = 0.28 rad/s2 at 0.45 Hz is held at 19.2 mrad, and leaves the band with the
-/// sinusoidal roll (20.8 mrad).
+/// gives the rest: d3 = 0.29 rad/s2 at 0.45 Hz is held at 19.2 mrad, and leaves the band with the
+/// sinusoidal roll (21.9 mrad). (The figures since (L21b), the identifier's frequency refined
+/// between grid points; before it, 0.28 rad/s2 was the case, which its better fit holds with
+/// either roll, 18.3 and 19.9 mrad.)
 #[test]
 fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     for h in [1e-3, 1e-2] {
@@ -286,9 +288,9 @@ fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     eprintln!("0.25 rad/s2 at 0.45 Hz: cap 35 {clipped:.4} rad, cap 25 {within:.4} rad");
     assert!(clipped < 0.02 && left == 0, "{clipped} rad with the cap of 35 rad/s2 (left HOLD {left} steps)");
     assert!(within > 0.02, "the cap of 25 rad/s2 held it too ({within} rad): the test shows nothing");
-    let (flat, left) = swing_run_with(params(), 0.28, 0.45, 1e-3, 10.0);
-    let (sine, _) = swing_run_with(sine_roll, 0.28, 0.45, 1e-3, 10.0);
-    eprintln!("0.28 rad/s2 at 0.45 Hz: flat-top roll {flat:.4} rad, sinusoidal roll {sine:.4} rad");
+    let (flat, left) = swing_run_with(params(), 0.29, 0.45, 1e-3, 10.0);
+    let (sine, _) = swing_run_with(sine_roll, 0.29, 0.45, 1e-3, 10.0);
+    eprintln!("0.29 rad/s2 at 0.45 Hz: flat-top roll {flat:.4} rad, sinusoidal roll {sine:.4} rad");
     assert!(flat < 0.02 && left == 0, "{flat} rad with the roll's flat top (left HOLD {left} steps)");
     assert!(sine > 0.02, "the sinusoidal roll held it too ({sine} rad): the test shows nothing");
 }

@@ -250,7 +250,8 @@ class Identifier:
     """(L20)-(L22) causal identifier of d1..d3 (src/identifier.rs, same operations in the same
     order): per block, the body accelerations the torques do not explain, mapped back by eq. (31);
     every refit, a least-squares sinusoid + constant per channel over the window, frequency on a
-    grid, kept if it leaves less than max_unexplained of the variance."""
+    grid refined between its points (L21b), kept if it leaves less than max_unexplained of the
+    variance."""
 
     def __init__(self):
         self.started = False
@@ -330,20 +331,50 @@ class Identifier:
         out = []
         for j in range(3):
             best_sse, best = math.inf, (0.0, 0.0, 0.0)
+            residuals = [math.inf] * nf
+            k_best = None
             for k in range(nf):
                 m = ((ss[k], sc[k], s1[k]), (sc[k], cc[k], c1[k]), (s1[k], c1[k], n))
                 y = (sd[k][j], cd[k][j], tot[j])
                 x = solve3(m, y)
                 if x is not None:
                     sse = tot2[j] - (x[0] * y[0] + x[1] * y[1] + x[2] * y[2])
+                    residuals[k] = sse
                     if sse < best_sse:
                         best_sse, best = sse, (x[0], x[1], w0 + k * dw)
+                        k_best = k
+            # (L21b) between grid points: the parabola's vertex, fitted again, kept if it leaves less
+            if k_best is not None and 0 < k_best < nf - 1:
+                fit = self._fit_between(j, w0 + k_best * dw, dw, residuals[k_best - 1:k_best + 2], tot2[j])
+                if fit is not None and fit[0] < best_sse:
+                    best_sse, best = fit
             mean = tot[j] / n
             var = 0.0
             for smp in self.samples:
                 var += (smp[1 + j] - mean) * (smp[1 + j] - mean)
             out.append(best if var > 0.0 and best_sse / var < cfg.max_unexplained else (0.0, 0.0, 0.0))
         return out
+
+    def _fit_between(self, j, w_k, dw, r, sum2):
+        """(L21b) channel j's fit at the vertex of the parabola through the residuals r at w_k - dw,
+        w_k, w_k + dw (at most half a step from w_k): (residual, (a, b, omega)), or None."""
+        rm, r0, rp = r
+        bend = rm - 2.0 * r0 + rp
+        if not (bend > 0.0 and math.isfinite(bend)):
+            return None
+        w = w_k + min(max(0.5 * (rm - rp) / bend, -0.5), 0.5) * dw
+        m = [[0.0] * 3 for _ in range(3)]
+        y = [0.0] * 3
+        for smp in self.samples:
+            row = (math.sin(w * smp[0]), math.cos(w * smp[0]), 1.0)
+            for u in range(3):
+                for v in range(3):
+                    m[u][v] += row[u] * row[v]
+                y[u] += row[u] * smp[1 + j]
+        x = solve3(m, y)
+        if x is None:
+            return None
+        return sum2 - (x[0] * y[0] + x[1] * y[1] + x[2] * y[2]), (x[0], x[1], w)
 
 
 def forced_swing(seen, inp, s0, c0, gate):
