@@ -24,18 +24,17 @@ RUNS = int(os.environ.get("HSMC_TARGET_RUNS", "300"))
 REPORT = ROOT / "target" / "study" / "targets.md"
 REPORT.unlink(missing_ok=True)  # one report per session: the figures of this run only
 # (name, scale, band [Hz], step [s], target, floor): floor = the lower end of the 95 % interval of
-# the figure measured with (L18c), the roll's flat top where the push runs out (docs/law2.md,
-# section 6, 2026-12-20: (A) 96.0 % on 4000 runs, 95.3-96.5 %; 96.5, 99.8, 99.3, 84.5 % on 1000;
-# (C) on 4000 runs 82.0 %, 80.8-83.2 %, whose lower end is below the 1000 runs' 82.1 %),
-# or that of an earlier run where it was higher (before (L18c), with tau1's ramp (L26) and the
-# largest cap of 35 (L25): 94.7, 96.5, 99.8, 99.3, 83.2 %; with the largest cap of 25: 94.1,
-# 96.1, 99.9, 99.5, 82.2 %): floors only go up
+# the figure measured with (L21b), the identifier's frequency refined between grid points
+# (docs/law2.md, section 6, 2026-12-21: (A) 96.3 % on 4000 runs, 95.7-96.9 %; 96.8, 99.9, 98.9,
+# 84.7 % on 1000, the last 82.3-86.8 %; (C) on 4000 runs 82.5 %, 81.3-83.6 %, whose lower end is
+# below the 1000 runs'), or that of an earlier run where it was higher ((B) at 10 ms before (L21b):
+# 99.3 %, 98.8-99.7 %; (B) 99.8 %, 99.4 % at its lower end as now): floors only go up
 FIGURES = [
-    ("(A) the paper's bounds, every f_i in 0.4-2 Hz, 1 ms", 1.0, (0.4, 2.0), 1e-3, 0.95, 0.953),
-    ("(A) at 10 ms", 1.0, (0.4, 2.0), 1e-2, 0.95, 0.952),
+    ("(A) the paper's bounds, every f_i in 0.4-2 Hz, 1 ms", 1.0, (0.4, 2.0), 1e-3, 0.95, 0.957),
+    ("(A) at 10 ms", 1.0, (0.4, 2.0), 1e-2, 0.95, 0.955),
     ("(B) 0.3 x the bounds, 0.1-2 Hz, 1 ms", 0.3, (0.1, 2.0), 1e-3, 0.95, 0.994),
     ("(B) at 10 ms", 0.3, (0.1, 2.0), 1e-2, 0.95, 0.988),
-    ("(C) the paper's bounds, 0.1-2 Hz, 1 ms", 1.0, (0.1, 2.0), 1e-3, 0.85, 0.821),
+    ("(C) the paper's bounds, 0.1-2 Hz, 1 ms", 1.0, (0.1, 2.0), 1e-3, 0.85, 0.823),
 ]
 
 
