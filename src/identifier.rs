@@ -5,6 +5,13 @@
 //!   Delta(p, q, r) / T - (k1 tau1, k2 tau2 cos alpha, k2 tau2 sin alpha) over the block (the
 //!   controller's own k1, k2 and torques, eq. 28), are mapped back to (d1, d2, d3) by the inverse
 //!   of eq. (31)'s map at the present attitude: one sample per block.
+//! - (L20b) The relative errors e1, e2 of the controller's k1, k2 are estimated from the same
+//!   blocks, by least squares over every block since the start whose torques explain at least
+//!   [`Config::k_min`] on a channel: there the unexplained acceleration is e k tau (the
+//!   approach's torques, up to 26 rad/s2) plus a disturbance an order of magnitude smaller. The
+//!   samples are corrected by the estimate, and a block is a sample where what the estimate's
+//!   remaining error can put into it is at most [`Config::max_model_error`]: at first the rule of
+//!   (L20) (the torques explain at most 2 rad/s2, 10 % of which is 0.2), soon most of the approach.
 //! - (L21) Every [`Config::refit`] seconds each channel's samples of the last [`Config::window`]
 //!   seconds are fitted by least squares with d(t) = a sin(w t) + b cos(w t) + c, w searched on a
 //!   grid of [`Config::n_freq`] frequencies; for each w the 3 x 3 normal equations are solved, and
@@ -42,17 +49,43 @@ pub struct Config {
     pub n_freq: usize,
     /// Largest share of a channel's variance a kept fit may leave unexplained.
     pub max_unexplained: f64,
-    /// (L20) A block is a sample only if the torques explain at most this mean acceleration
-    /// [rad/s2] over it: k1, k2 may be 10 % off (issue 5 (c)), so a block of large torques (the
-    /// approach) would put a tenth of them into the sample as a disturbance.
-    pub max_explained: f64,
+    /// (L20) A block is a sample only if the error of the torque model can put at most this mean
+    /// acceleration [rad/s2] into it: the relative error's bound (k_prior, then (L20b)'s
+    /// uncertainty) times what the torques explain on each channel.
+    pub max_model_error: f64,
+    /// (L20b) The bound on the relative errors of k1, k2 before anything is learnt: 10 %
+    /// (issue 5 (c)); the estimates are clipped to twice it.
+    pub k_prior: f64,
+    /// (L20b) A block informs a channel's k-error estimate only where the torques explain at
+    /// least this mean acceleration [rad/s2] on it (the hold's small torques, which cancel the
+    /// disturbance, would bias it).
+    pub k_min: f64,
+    /// (L20b) The disturbance's scale [rad/s2] in a block, against which the torques' part is
+    /// estimated: the estimate's uncertainty is k_sigma / sqrt(sum of the squared explained
+    /// accelerations of the informing blocks), at most k_prior.
+    pub k_sigma: f64,
 }
 
 impl Default for Config {
     fn default() -> Self {
         // block: one period of law 2's dither ((L18), 45 rad/s), so that the dither's torques,
         // whatever k1, k2's errors make of them, average out of every sample
-        Config { block: TAU / crate::law2::DITHER_W, window: 4.0, min_window: 2.0, refit: 0.2, f_min: 0.05, f_max: 2.2, n_freq: 80, max_unexplained: 0.7, max_explained: 2.0 }
+        Config {
+            block: TAU / crate::law2::DITHER_W,
+            window: 4.0,
+            min_window: 2.0,
+            refit: 0.2,
+            f_min: 0.05,
+            f_max: 2.2,
+            n_freq: 80,
+            max_unexplained: 0.7,
+            // 10 % of (L20)'s 2 rad/s2 before (L20b) has learnt anything
+            max_model_error: 0.2,
+            k_prior: 0.1,
+            k_min: 1.0,
+            // measured (docs/law2-research.md, R10): 0.25 and 0.5 the same, 1.0 a point less
+            k_sigma: 0.5,
+        }
     }
 }
 
@@ -95,6 +128,9 @@ pub struct Identifier {
     fitted: bool,
     fit_time: f64,
     fit: [Sinusoid; 3],
+    /// (L20b) The k-error fit's sums over the informing blocks: (sum e1^2, sum e1 w1) for k1 on p'
+    /// and (sum |e|^2, sum e . w) for k2 on (q', r'), e what the torques explain, w what they do not.
+    torque_fit: [f64; 4],
 }
 
 fn det3(m: &[[f64; 3]; 3]) -> f64 {
@@ -119,6 +155,16 @@ fn solve3(m: &[[f64; 3]; 3], y: &[f64; 3]) -> Option<[f64; 3]> {
     Some(x)
 }
 
+/// (L20b) The least-squares relative error sum(e w) / sum(e^2), clipped to twice k_prior, and its
+/// uncertainty k_sigma / sqrt(sum(e^2)), at most k_prior; (0, k_prior) before any informing block.
+fn relative_error(cfg: &Config, ee: f64, ew: f64) -> (f64, f64) {
+    if ee > 0.0 {
+        ((ew / ee).clamp(-2.0 * cfg.k_prior, 2.0 * cfg.k_prior), (cfg.k_sigma / ee.sqrt()).min(cfg.k_prior))
+    } else {
+        (0.0, cfg.k_prior)
+    }
+}
+
 impl Identifier {
     /// An identifier that has seen nothing; its window is allocated here, once, for `cfg`.
     pub fn new(cfg: &Config) -> Self {
@@ -139,6 +185,7 @@ impl Identifier {
             fitted: false,
             fit_time: 0.0,
             fit: [Sinusoid::default(); 3],
+            torque_fit: [0.0; 4],
         }
     }
 
@@ -172,7 +219,11 @@ impl Identifier {
     /// Whether this could be an identifier's memory under `cfg` (for a state read back from a
     /// buffer): a window no longer than it can be, finite times.
     pub fn is_plausible(&self, cfg: &Config) -> bool {
-        self.samples.len() <= Self::capacity(cfg) && self.time.is_finite() && self.fit_time.is_finite() && self.block_start.is_finite()
+        self.samples.len() <= Self::capacity(cfg)
+            && self.time.is_finite()
+            && self.fit_time.is_finite()
+            && self.block_start.is_finite()
+            && self.torque_fit.iter().all(|v| v.is_finite())
     }
 
     /// Observes the measurement `m` at `time`, with [tau1, tau2] the torques applied from now
@@ -196,12 +247,14 @@ impl Identifier {
             let tt = time - self.block_start;
             if tt >= cfg.block - 1e-9 {
                 let mut w = [0.0; 3];
+                let mut e = [0.0; 3];
                 for j in 0..3 {
                     w[j] = (rates[j] - self.block_rates[j] - self.explained[j]) / tt;
+                    e[j] = self.explained[j] / tt;
                 }
+                let err = self.torque_correction(cfg, &e, &mut w);
                 let d = disturbance_from_rates(m.phi, m.theta, &w);
-                let explained = self.explained.iter().map(|e| e * e).sum::<f64>().sqrt() / tt;
-                if explained <= cfg.max_explained {
+                if err <= cfg.max_model_error {
                     self.samples.push_back([self.block_start + 0.5 * tt, d[0], d[1], d[2]]);
                 }
                 while self.samples.front().is_some_and(|s| s[0] < time - cfg.window) {
@@ -220,6 +273,34 @@ impl Identifier {
             self.fitted = true;
             self.fit_time = time;
         }
+    }
+
+    /// (L20b) Adds the block's explained accelerations `e` and unexplained `w` to the k-error fit
+    /// where they inform it, corrects `w` by the estimate, and returns the mean acceleration [rad/s2]
+    /// the estimate's remaining error may still put into `w`.
+    fn torque_correction(&mut self, cfg: &Config, e: &[f64; 3], w: &mut [f64; 3]) -> f64 {
+        let e2 = e[1] * e[1] + e[2] * e[2];
+        let tf = &mut self.torque_fit;
+        if e[0].abs() >= cfg.k_min {
+            tf[0] += e[0] * e[0];
+            tf[1] += e[0] * w[0];
+        }
+        if e2 >= cfg.k_min * cfg.k_min {
+            tf[2] += e2;
+            tf[3] += e[1] * w[1] + e[2] * w[2];
+        }
+        let (eps1, u1) = relative_error(cfg, tf[0], tf[1]);
+        let (eps2, u2) = relative_error(cfg, tf[2], tf[3]);
+        w[0] -= eps1 * e[0];
+        w[1] -= eps2 * e[1];
+        w[2] -= eps2 * e[2];
+        (u1 * u1 * e[0] * e[0] + u2 * u2 * e2).sqrt()
+    }
+
+    /// (L20b) The estimated relative errors of the controller's k1, k2: the plant's are (1 + e) k.
+    pub fn torque_errors(&self, cfg: &Config) -> [f64; 2] {
+        let tf = &self.torque_fit;
+        [relative_error(cfg, tf[0], tf[1]).0, relative_error(cfg, tf[2], tf[3]).0]
     }
 
     fn open_block(&mut self, time: f64, rates: [f64; 3]) {
@@ -455,6 +536,50 @@ mod tests {
         for s in id.samples.iter() {
             assert!(s[1..].iter().all(|d| d.abs() < 1e-9), "{s:?}");
         }
+    }
+
+    #[test]
+    fn the_torque_models_errors_are_learnt_and_kept_out_of_the_samples() {
+        // (L20b) the plant's k1, k2 are 10 % above and 8 % below the controller's; 3 s of large
+        // torques (up to 16 and 22 rad/s2 of the controller's model, an approach's) under a small
+        // disturbance, at a fixed attitude, the sleeve turning
+        let (k1, k2) = (3.7, 2.67);
+        let (k1p, k2p) = (1.1 * k1, 0.92 * k2);
+        let (phi, theta) = (0.1, 0.2);
+        let d = |t: f64| [0.05 * (1.3 * t).sin(), 0.08 * (0.9 * t).cos(), 0.1 * (0.7 * t + 0.5).sin()];
+        let run = |cfg: &Config| {
+            let mut id = Identifier::new(cfg);
+            let (mut w, mut alpha) = ([0.0; 3], 0.0f64);
+            let h = 1e-3;
+            for i in 0..3000 {
+                let t = i as f64 * h;
+                let (tau1, tau2) = (4.3 * (5.0 * t).sin(), 8.2 * (3.1 * t).cos());
+                id.observe(cfg, [k1, k2], t, &at_rest(phi, theta, w, alpha), [tau1, tau2]);
+                let dalpha = 2.0 * h;
+                let am = alpha + 0.5 * dalpha;
+                let acc = crate::plant::disturbance_rates(phi, theta, &d(t + 0.5 * h));
+                w[0] += (k1p * tau1 + acc[0]) * h;
+                w[1] += (k2p * tau2 * am.cos() + acc[1]) * h;
+                w[2] += (k2p * tau2 * am.sin() + acc[2]) * h;
+                alpha = wrap_pi(alpha + dalpha);
+            }
+            id
+        };
+        let cfg = Config::default();
+        let id = run(&cfg);
+        let e = id.torque_errors(&cfg);
+        assert!((e[0] - 0.1).abs() < 0.005 && (e[1] + 0.08).abs() < 0.005, "{e:?}");
+        // (L20)'s rule alone, nothing learnt (no block informs the estimate): a block is a sample
+        // only where the torques explain at most 2 rad/s2, and then carries up to 0.2 of their error
+        let blind = run(&Config { k_min: f64::INFINITY, ..cfg });
+        assert_eq!(blind.torque_errors(&cfg), [0.0, 0.0]);
+        let late = |id: &Identifier| id.samples.iter().filter(|s| s[0] > 1.0).copied().collect::<Vec<_>>();
+        let worst = |v: &[[f64; 4]]| v.iter().map(|s| (1..4).map(|j| (s[j] - d(s[0])[j - 1]).abs()).fold(0.0, f64::max)).fold(0.0, f64::max);
+        // over the last 2 s (14 blocks) the rule alone takes almost none; with (L20b) half or more,
+        // within 0.05 rad/s2 of the truth, where the model's 10 % would put 1.6-1.8 into a block
+        let (seen, blind) = (late(&id), late(&blind));
+        assert!(seen.len() >= 7 && blind.len() < 3, "{} against {} samples", seen.len(), blind.len());
+        assert!(worst(&seen) < 0.05, "{} rad/s2 off", worst(&seen));
     }
 
     #[test]

@@ -114,8 +114,9 @@ pub struct Params {
     /// that HOLD follows instead of fighting; 0: none.
     pub swing_gate: f64,
     /// (L24) Share of the identified components HOLD fights (those above swing_gate) fed forward
-    /// across u into the dither's demand: 1 = all, 0 = feedback only, the default (fed forward,
-    /// the identifier's fits of the k1, k2 errors cost undisturbed runs; docs/law2.md, (L24)).
+    /// across u into the dither's demand: 1 = all, the default since (L20b) keeps the k1, k2
+    /// errors out of the fits (before it, feeding them forward cost undisturbed runs, and the
+    /// default was 0, feedback only; docs/law2.md, (L24)).
     pub hold_ff: f64,
     /// (L25) The dither's cap grows above dither_acc to what the fought components need,
     /// dither_need_gain times the A that would cancel their peak push across u, up to
@@ -207,7 +208,7 @@ impl Default for Params {
             dither_on: 0.012 * 17.0 / 7.0,
             dither_off: 0.002 * 17.0 / 7.0,
             swing_gate: 0.008,
-            hold_ff: 0.0,
+            hold_ff: 1.0, // (L24), with (L20b) (2026-12-21, law2-research.md, R10)
             // above k2 tau2max (26.6 rad/s2 at the plant's k2): where the need asks for it, tau2's
             // clip makes the flat-top push a trapezoid, whose fundamental grows towards 4/pi of the
             // limit (25 until 2026-12-20; law2-research.md, R7)

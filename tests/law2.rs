@@ -169,7 +169,8 @@ fn above_ten_ms_the_stretched_gains_still_reach_the_target_smoothly() {
 
 /// A HOLD against d = (0, 0, D3 sin(w t)) that starts with the sleeve across the disturbance (u
 /// along body y, d3 pushing mostly along body z at phi = theta = 0): the largest angle error over
-/// the last 2 s of `t_end`, with the identifier (L20)-(L23) when `gate` > 0.
+/// the last 2 s of `t_end` (angles as attitudes, modulo 2 pi), with the identifier (L20)-(L23)
+/// when `gate` > 0, and the number of steps out of HOLD.
 fn swing_run(gate: f64, d3: f64, f: f64, h: f64, t_end: f64) -> (f64, usize) {
     swing_run_with(Params { swing_gate: gate, ..params() }, d3, f, h, t_end)
 }
@@ -197,7 +198,7 @@ fn swing_run_with(pr: Params, d3: f64, f: f64, h: f64, t_end: f64) -> (f64, usiz
         let u = Inputs { tau1: out.tau1, tau2: out.tau2, d: [0.0, 0.0, d3 * (std::f64::consts::TAU * f * t).sin()] };
         x = x.advance(&u, &k, h, x.substeps(&u, &k, h));
         if t >= t_end - 2.0 {
-            err = x.euler.iter().fold(err, |a, e| a.max(e.abs()));
+            err = x.euler.iter().fold(err, |a, e| a.max(wrap_pi(*e).abs()));
         }
     }
     (err, left)
@@ -255,20 +256,19 @@ fn a_closed_gate_is_law_2_without_the_identifier() {
 
 /// (L23)-(L25) A slow disturbance across u whose swing is too large to follow whole: HOLD follows
 /// the share of it that fits in the swing gate (8 mrad) and fights the rest with a dither sized
-/// from the identified push. d3 = 0.05 rad/s2 at 0.25 Hz (a 20 mrad swing): over the last 2 s of
-/// 10 s the error stays in the 0.02 rad band at 1 ms and 10 ms (measured 9.1 and 9.8 mrad; 20.1
-/// mrad at 1 ms, out of the band, when a component above the gate was fought whole). d3 = 0.12
-/// rad/s2 at 0.3 Hz (34 mrad) at 1 ms: held at 11.5 mrad; with the dither's cap held at
-/// dither_acc (dither_acc_max = 0) the error over the last 2 s is 24.8 mrad, out of the band (36
-/// mrad with the base cap of 10 rad/s2 and the 8 mrad roll before (L26)). And the cap may ask for
-/// more than tau2 can give (dither_acc_max 35 rad/s2 against k2 tau2max = 26.6): d3 = 0.25 rad/s2
-/// at 0.45 Hz (31 mrad) at 1 ms is held at 16.4 mrad, and with the cap at 25 rad/s2, a push that
-/// never reaches tau2's limit, the hold leaves the band (21.2 mrad); both with the sinusoidal roll,
-/// so that the cap alone decides. (L18c) Where the push is at tau2's limit, the roll's flat top
-/// gives the rest: d3 = 0.29 rad/s2 at 0.45 Hz is held at 19.2 mrad, and leaves the band with the
-/// sinusoidal roll (21.9 mrad). (The figures since (L21b), the identifier's frequency refined
-/// between grid points; before it, 0.28 rad/s2 was the case, which its better fit holds with
-/// either roll, 18.3 and 19.9 mrad.)
+/// from the identified push, the fought part fed forward (L24). d3 = 0.05 rad/s2 at 0.25 Hz (a
+/// 20 mrad swing): over the last 2 s of 10 s the error stays in the 0.02 rad band at 1 ms and
+/// 10 ms. d3 = 0.15 rad/s2 at 0.3 Hz (42 mrad) at 1 ms: held at 10.1 mrad; with the dither's cap
+/// held at dither_acc (dither_acc_max = 0) the error over the last 2 s is 36.4 mrad, out of the
+/// band. And the cap may ask for more than tau2 can give (dither_acc_max 35 rad/s2 against k2
+/// tau2max = 26.6): d3 = 0.31 rad/s2 at 0.45 Hz (39 mrad) at 1 ms is held at 16.7 mrad, and with
+/// the cap at 25 rad/s2, a push that never reaches tau2's limit, the hold leaves the band (25.2
+/// mrad); both with the sinusoidal roll, so that the cap alone decides. (L18c) Where the push is
+/// at tau2's limit, the roll's flat top gives the rest: d3 = 0.38 rad/s2 at 0.55 Hz is held at
+/// 16.5 mrad, and leaves the band with the sinusoidal roll (20.8 mrad). None of these runs leaves
+/// HOLD. (The figures since (L20b), with the fought part fed forward; before it the cases were
+/// 0.12 rad/s2 at 0.3 Hz, 0.25 and 0.29 rad/s2 at 0.45 Hz, which the hold now keeps in the band
+/// without the feature each case is for.)
 #[test]
 fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
     for h in [1e-3, 1e-2] {
@@ -277,20 +277,20 @@ fn the_hold_follows_what_fits_and_fights_the_rest_with_a_sized_dither() {
         assert_eq!(left, 0, "h = {h}: left HOLD");
         assert!(err < 0.02, "h = {h}: {err} rad, out of the band");
     }
-    let (sized, _) = swing_run_with(params(), 0.12, 0.3, 1e-3, 10.0);
-    let (capped, _) = swing_run_with(Params { dither_acc_max: 0.0, ..params() }, 0.12, 0.3, 1e-3, 10.0);
-    eprintln!("0.12 rad/s2 at 0.3 Hz: sized {sized:.4} rad, cap at dither_acc {capped:.4} rad");
-    assert!(sized < 0.02, "{sized} rad with the sized dither");
+    let (sized, left) = swing_run_with(params(), 0.15, 0.3, 1e-3, 10.0);
+    let (capped, _) = swing_run_with(Params { dither_acc_max: 0.0, ..params() }, 0.15, 0.3, 1e-3, 10.0);
+    eprintln!("0.15 rad/s2 at 0.3 Hz: sized {sized:.4} rad, cap at dither_acc {capped:.4} rad");
+    assert!(sized < 0.02 && left == 0, "{sized} rad with the sized dither (left HOLD {left} steps)");
     assert!(capped > 0.02, "the cap at dither_acc held it too ({capped} rad): the test shows nothing");
     let sine_roll = Params { dither_roll_h3: 0.0, ..params() };
-    let (clipped, left) = swing_run_with(sine_roll, 0.25, 0.45, 1e-3, 10.0);
-    let (within, _) = swing_run_with(Params { dither_acc_max: 25.0, ..sine_roll }, 0.25, 0.45, 1e-3, 10.0);
-    eprintln!("0.25 rad/s2 at 0.45 Hz: cap 35 {clipped:.4} rad, cap 25 {within:.4} rad");
+    let (clipped, left) = swing_run_with(sine_roll, 0.31, 0.45, 1e-3, 10.0);
+    let (within, _) = swing_run_with(Params { dither_acc_max: 25.0, ..sine_roll }, 0.31, 0.45, 1e-3, 10.0);
+    eprintln!("0.31 rad/s2 at 0.45 Hz: cap 35 {clipped:.4} rad, cap 25 {within:.4} rad");
     assert!(clipped < 0.02 && left == 0, "{clipped} rad with the cap of 35 rad/s2 (left HOLD {left} steps)");
     assert!(within > 0.02, "the cap of 25 rad/s2 held it too ({within} rad): the test shows nothing");
-    let (flat, left) = swing_run_with(params(), 0.29, 0.45, 1e-3, 10.0);
-    let (sine, _) = swing_run_with(sine_roll, 0.29, 0.45, 1e-3, 10.0);
-    eprintln!("0.29 rad/s2 at 0.45 Hz: flat-top roll {flat:.4} rad, sinusoidal roll {sine:.4} rad");
+    let (flat, left) = swing_run_with(params(), 0.38, 0.55, 1e-3, 10.0);
+    let (sine, _) = swing_run_with(sine_roll, 0.38, 0.55, 1e-3, 10.0);
+    eprintln!("0.38 rad/s2 at 0.55 Hz: flat-top roll {flat:.4} rad, sinusoidal roll {sine:.4} rad");
     assert!(flat < 0.02 && left == 0, "{flat} rad with the roll's flat top (left HOLD {left} steps)");
     assert!(sine > 0.02, "the sinusoidal roll held it too ({sine} rad): the test shows nothing");
 }
@@ -482,3 +482,4 @@ fn tau1_ramps_instead_of_stepping() {
     assert!(step_old > 3.0 * rate, "without the ramp tau1 changed at {step_old} N.m/s at most: nothing to ramp");
     assert!(hf_new < hf_old, "chattering amplitude {hf_new} with the ramp against {hf_old} without");
 }
+

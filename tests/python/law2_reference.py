@@ -97,7 +97,7 @@ class Params:
         self.dither_on = 0.012 * 17.0 / 7.0   # rad/s^2: the dither starts above this across-u demand
         self.dither_off = 0.002 * 17.0 / 7.0  # rad/s^2: ... and stops below this one
         self.swing_gate = 0.008    # rad: (L23) largest identified forced swing HOLD follows; 0 = none
-        self.hold_ff = 0.0         # (L24) share of the fought components fed forward across u (off: docs/law2.md)
+        self.hold_ff = 1.0         # (L24) share of the fought components fed forward across u (with (L20b))
         self.dither_acc_max = 35.0  # rad/s^2: (L25) the largest cap the fought components' need may ask for
         self.dither_need_gain = 2.5  # (L25) the cap: this times the A that cancels their peak push
         self.h_design = 0.01       # s: longest step the gains are made for (L19)
@@ -224,7 +224,10 @@ class IdConfig:
     f_max = 2.2
     n_freq = 80
     max_unexplained = 0.7
-    max_explained = 2.0  # rad/s2: (L20) blocks where the torques explain more are not samples
+    max_model_error = 0.2  # rad/s2: (L20) what the torque model's error may put into a sample
+    k_prior = 0.1  # (L20b) bound on k1's, k2's relative errors before anything is learnt
+    k_min = 1.0    # rad/s2: (L20b) a block informs a channel's k-error fit from this on
+    k_sigma = 0.5  # rad/s2: (L20b) the disturbance's scale in a block
 
 
 def det3(m):
@@ -246,6 +249,13 @@ def solve3(m, y):
     return x
 
 
+def relative_error(cfg, ee, ew):
+    """(L20b) the least-squares relative error, clipped to 2 k_prior, and its uncertainty."""
+    if ee > 0.0:
+        return min(max(ew / ee, -2.0 * cfg.k_prior), 2.0 * cfg.k_prior), min(cfg.k_sigma / math.sqrt(ee), cfg.k_prior)
+    return 0.0, cfg.k_prior
+
+
 class Identifier:
     """(L20)-(L22) causal identifier of d1..d3 (src/identifier.rs, same operations in the same
     order): per block, the body accelerations the torques do not explain, mapped back by eq. (31);
@@ -264,6 +274,7 @@ class Identifier:
         self.fitted = False
         self.fit_time = 0.0
         self.fit = [(0.0, 0.0, 0.0)] * 3  # (a, b, omega): a sin(omega t) + b cos(omega t); omega 0 = none
+        self.torque_fit = [0.0, 0.0, 0.0, 0.0]  # (L20b) sums of the k-error fit
 
     def observe(self, cfg, k1, k2, time, inp, tau1, tau2):
         rates = [inp["p"], inp["q"], inp["r"]]
@@ -281,8 +292,10 @@ class Identifier:
             tt = time - self.block_start
             if tt >= cfg.block - 1e-9:
                 w = [(rates[j] - self.block_rates[j] - self.explained[j]) / tt for j in range(3)]
+                e = [self.explained[j] / tt for j in range(3)]
+                err = self._torque_correction(cfg, e, w)
                 d = disturbance_from_rates(inp["phi"], inp["theta"], w)
-                if math.sqrt(sum(e * e for e in self.explained)) / tt <= cfg.max_explained:
+                if err <= cfg.max_model_error:
                     self.samples.append((self.block_start + 0.5 * tt, d[0], d[1], d[2]))
                 while self.samples and self.samples[0][0] < time - cfg.window:
                     self.samples.pop(0)
@@ -294,6 +307,24 @@ class Identifier:
             self.fit = self._fit_all(cfg)
             self.fitted = True
             self.fit_time = time
+
+    def _torque_correction(self, cfg, e, w):
+        """(L20b) adds the block to the k-error fit where it informs it, corrects w in place,
+        returns what the estimate's remaining error may still put into w."""
+        e2 = e[1] * e[1] + e[2] * e[2]
+        tf = self.torque_fit
+        if abs(e[0]) >= cfg.k_min:
+            tf[0] += e[0] * e[0]
+            tf[1] += e[0] * w[0]
+        if e2 >= cfg.k_min * cfg.k_min:
+            tf[2] += e2
+            tf[3] += e[1] * w[1] + e[2] * w[2]
+        eps1, u1 = relative_error(cfg, tf[0], tf[1])
+        eps2, u2 = relative_error(cfg, tf[2], tf[3])
+        w[0] -= eps1 * e[0]
+        w[1] -= eps2 * e[1]
+        w[2] -= eps2 * e[2]
+        return math.sqrt(u1 * u1 * e[0] * e[0] + u2 * u2 * e2)
 
     def _open(self, time, rates):
         self.block_start = time

@@ -28,7 +28,8 @@ pub const MAGIC: &[u8; 8] = b"SHSMCFMU";
 /// 6: the interface (Co-Simulation or Model Exchange) first in the snapshot; SphericalRobot's
 /// derivative variables der_p .. der_alpha, its event indicator and `time` (40 variables),
 /// HsmcController's `time` (47).
-pub const FORMAT_VERSION: u32 = 6;
+/// 7: law 2's identifier keeps the sums of its k-error fit ((L20b), `torque_fit`).
+pub const FORMAT_VERSION: u32 = 7;
 const HEADER: usize = 16;
 const TRAILER: usize = 4;
 
