@@ -3,12 +3,15 @@
 must hold whatever the figures (no NaN, no refused step, the torque limits), and that the figure
 is not significantly below the one measured when the law last changed (docs/law2.md, section 6):
 the upper end of its 95 % interval must reach the lower end of that measurement's. The targets
-themselves are printed, not asserted (not all are met).
+themselves are printed, not asserted: the floors are the regression check, and they stand above
+the targets since (L20b).
 
-HSMC_TARGET_RUNS sets the runs per figure. The default, 300, keeps `cargo xtask test` (and CI)
-near half a minute per figure at 1 ms; the figures of docs/law2.md and the issue's own count are
-1000 runs (`HSMC_TARGET_RUNS=1000 cargo xtask test -k targets`: about 2.5 minutes each at 1 ms on
-2 idle cores). Fewer runs only widen the interval, so the regression check stays sound."""
+HSMC_TARGET_RUNS sets the runs per figure. The default is the issue's count, 1000 (the first 1000
+cases of docs/law2.md's figures): about 2.5 minutes per figure at 1 ms and half a minute at 10 ms
+on 2 idle cores, which `cargo xtask test` (and CI) spend so that the intervals show the targets
+met; at 300 runs (a quicker check, `HSMC_TARGET_RUNS=300`) (A)'s and (C)'s intervals reach below
+their targets although their shares are above. Fewer runs only widen the interval, so the
+regression check stays sound."""
 import csv
 import os
 import sys
@@ -20,21 +23,21 @@ from conftest import ROOT
 sys.path.insert(0, str(ROOT / "study"))
 import montecarlo  # noqa: E402
 
-RUNS = int(os.environ.get("HSMC_TARGET_RUNS", "300"))
+RUNS = int(os.environ.get("HSMC_TARGET_RUNS", "1000"))
 REPORT = ROOT / "target" / "study" / "targets.md"
 REPORT.unlink(missing_ok=True)  # one report per session: the figures of this run only
 # (name, scale, band [Hz], step [s], target, floor): floor = the lower end of the 95 % interval of
-# the figure measured with (L21b), the identifier's frequency refined between grid points
-# (docs/law2.md, section 6, 2026-12-21: (A) 96.3 % on 4000 runs, 95.7-96.9 %; 96.8, 99.9, 98.9,
-# 84.7 % on 1000, the last 82.3-86.8 %; (C) on 4000 runs 82.5 %, 81.3-83.6 %, whose lower end is
-# below the 1000 runs'), or that of an earlier run where it was higher ((B) at 10 ms before (L21b):
-# 99.3 %, 98.8-99.7 %; (B) 99.8 %, 99.4 % at its lower end as now): floors only go up
+# the figure measured with (L20b) and (L24) fed forward (docs/law2.md, section 6, 2026-12-21: (A)
+# 98.1 % on 4000 runs, 97.7-98.5 %; (A) at 10 ms 97.5 %, 96.3-98.3 %; (B) at 10 ms 99.6 %,
+# 99.0-99.8 %; (C) 88.0 % on 4000 runs, 87.0-89.0 %, whose lower end is below the first 1000's,
+# 87.1 %), or that of an earlier run where it was higher ((B) 99.9 %, 99.4-100.0 %, as before):
+# floors only go up
 FIGURES = [
-    ("(A) the paper's bounds, every f_i in 0.4-2 Hz, 1 ms", 1.0, (0.4, 2.0), 1e-3, 0.95, 0.957),
-    ("(A) at 10 ms", 1.0, (0.4, 2.0), 1e-2, 0.95, 0.955),
+    ("(A) the paper's bounds, every f_i in 0.4-2 Hz, 1 ms", 1.0, (0.4, 2.0), 1e-3, 0.95, 0.977),
+    ("(A) at 10 ms", 1.0, (0.4, 2.0), 1e-2, 0.95, 0.963),
     ("(B) 0.3 x the bounds, 0.1-2 Hz, 1 ms", 0.3, (0.1, 2.0), 1e-3, 0.95, 0.994),
-    ("(B) at 10 ms", 0.3, (0.1, 2.0), 1e-2, 0.95, 0.988),
-    ("(C) the paper's bounds, 0.1-2 Hz, 1 ms", 1.0, (0.1, 2.0), 1e-3, 0.85, 0.823),
+    ("(B) at 10 ms", 0.3, (0.1, 2.0), 1e-2, 0.95, 0.990),
+    ("(C) the paper's bounds, 0.1-2 Hz, 1 ms", 1.0, (0.1, 2.0), 1e-3, 0.85, 0.870),
 ]
 
 
