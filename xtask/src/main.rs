@@ -156,7 +156,15 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
         .args(pytest_args)
         .env("FMU_DIR", &fmus)
         .env("REFERENCE_DIR", &refs);
-    run(&mut cmd)
+    run(&mut cmd)?;
+    // Issue 22's targets, benchmark-style figures that pytest -q keeps to itself: the report the
+    // run wrote (tests/python/test_targets.py removes the previous one when it is collected)
+    let report = root().join("target").join("study").join("targets.md");
+    if let Ok(text) = std::fs::read_to_string(&report) {
+        println!("xtask: law 2's Monte Carlo targets of issue 22 ({}):", report.display());
+        print!("{text}");
+    }
+    Ok(())
 }
 
 /// The FMI cross-check artifacts beside each FMU (<Model>_in.csv, _ref.csv, _ref.opt), simulated
