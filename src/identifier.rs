@@ -217,7 +217,7 @@ impl Identifier {
     }
 
     /// Whether this could be an identifier's memory under `cfg` (for a state read back from a
-    /// buffer): a window no longer than it can be, finite times.
+    /// buffer): a window no longer than it can be, finite times and finite sums of (L20b)'s fit.
     pub fn is_plausible(&self, cfg: &Config) -> bool {
         self.samples.len() <= Self::capacity(cfg)
             && self.time.is_finite()
