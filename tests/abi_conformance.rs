@@ -890,19 +890,27 @@ fn communication_point_must_match_the_fmu_time() {
 #[test]
 fn setup_experiment_arguments_are_checked() {
     for fmu in every_model() {
-        let cases: [(&str, c_int, f64, f64, c_int, f64); 7] = [
+        let cases: [(&str, c_int, f64, f64, c_int, f64); 4] = [
             ("start NaN", 0, 0.0, f64::NAN, 0, 0.0),
             ("start inf", 0, 0.0, f64::INFINITY, 0, 0.0),
             ("stop < start", 0, 0.0, 1.0, 1, 0.5),
             ("stop NaN", 0, 0.0, 0.0, 1, f64::NAN),
-            ("tolerance 0", 1, 0.0, 0.0, 0, 0.0),
-            ("tolerance < 0", 1, -1e-6, 0.0, 0, 0.0),
-            ("tolerance NaN", 1, f64::NAN, 0.0, 0, 0.0),
         ];
         for (what, td, tol, start, sd, stop) in cases {
             let i = fmu.instance(&format!("{}-setup-{what}", fmu.model));
             let r = unsafe { (i.api().setup_experiment)(i.c, td, tol, start, sd, stop) };
             assert_refused(&i, 0, r, "fmi2SetupExperiment");
+        }
+        // A defined tolerance is accepted whatever its value, and logged when it is no tolerance:
+        // these FMUs use none (FMI 2.0.5 section 2.1.6: a Co-Simulation FMU "might ignore this
+        // argument"), and OMSimulator 2.1.3 always passes toleranceDefined with 0.0.
+        for tol in [0.0, -1e-6, f64::NAN, f64::INFINITY] {
+            let i = fmu.instance(&format!("{}-setup-tol-{tol}", fmu.model));
+            assert_eq!(unsafe { (i.api().setup_experiment)(i.c, 1, tol, 0.0, 0, 0.0) }, OK, "tolerance {tol}: {:?}", i.logs());
+            assert!(i.logs().iter().any(|e| e.status == OK && e.message.contains("tolerance") && e.message.contains("ignored")), "{:?}", i.logs());
+            assert_eq!(i.enter_init(), OK);
+            assert_eq!(i.exit_init(), OK);
+            assert_eq!(i.do_step(0.0, 1e-3), OK, "{:?}", i.logs());
         }
         // Undefined tolerance / stop are ignored whatever their value; a start time is honored.
         let i = fmu.instance(&format!("{}-setup-ok", fmu.model));
@@ -914,6 +922,101 @@ fn setup_experiment_arguments_are_checked() {
         let r = i.do_step(0.0, 1e-3);
         assert_refused(&i, 0, r, "fmi2DoStep");
     }
+}
+
+/// A defined stopTime is enforced (FMI 2.0.5 section 2.1.6, FMI 3.0.2 section 2.3.2: "if the
+/// environment tries to compute past stopTime the FMU has to return fmi2Error"), with a margin of
+/// 1e-9 of the time for the rounding of masters that sum their steps: 100 summed steps of 1 ms
+/// reach 0.1 (0.10000000000000007), one more is refused; Model Exchange's setTime likewise. Both
+/// versions, both interfaces.
+#[test]
+fn stop_time_is_enforced_with_a_margin_for_summed_steps() {
+    for fmu in every_model() {
+        let i = fmu.instance(&format!("{}-stop", fmu.model));
+        assert_eq!(unsafe { (i.api().setup_experiment)(i.c, 0, 0.0, 0.0, 1, 0.1) }, OK);
+        assert_eq!(i.enter_init(), OK);
+        assert_eq!(i.exit_init(), OK);
+        let mut t = 0.0;
+        for _ in 0..100 {
+            assert_eq!(i.do_step(t, 1e-3), OK, "{} at {t}: {:?}", fmu.model, i.logs());
+            t += 1e-3;
+        }
+        assert!(t > 0.1, "the summed clock ends past 0.1 by rounding: {t}");
+        let n = i.log_len();
+        let r = i.do_step(t, 1e-3);
+        assert_eq!(r, ERROR, "{}: a step past stopTime", fmu.model);
+        i.assert_logged_since(n, ERROR, "stopTime");
+
+        let f3 = &common::fmi3::every_model().iter().find(|f| f.base.model == fmu.model).unwrap();
+        let j = f3.instantiate(&format!("{}-stop3", fmu.model), false);
+        assert_eq!(j.enter_init(None, 0.0, Some(0.1)), OK);
+        assert_eq!(j.simple("fmi3ExitInitializationMode"), OK);
+        let mut t = 0.0;
+        for _ in 0..100 {
+            assert_eq!(j.do_step(t, 1e-3), OK, "{} FMI 3.0 at {t}: {:?}", fmu.model, j.sink.all());
+            t += 1e-3;
+        }
+        assert_eq!(j.do_step(t, 1e-3), ERROR);
+        assert!(j.sink.all().iter().any(|(s, _, m)| *s == ERROR && m.contains("stopTime")));
+    }
+    let p = plant();
+    let i = p.me_instance("stop-me");
+    assert_eq!(unsafe { (i.api().setup_experiment)(i.c, 0, 0.0, 0.0, 1, 0.1) }, OK);
+    assert_eq!(i.enter_init(), OK);
+    assert_eq!(i.exit_init(), OK);
+    assert_eq!(i.new_discrete_states().0, OK);
+    assert_eq!(i.enter_continuous_time_mode(), OK);
+    assert_eq!(i.set_time(0.1 + 1e-12), OK, "{:?}", i.logs());
+    assert_eq!(i.set_time(0.1 + 1e-6), ERROR);
+    let f3 = common::fmi3::every_model().iter().find(|f| f.has_me).unwrap();
+    let j = f3.instantiate("stop-me3", true);
+    assert_eq!(j.enter_init(None, 0.0, Some(0.1)), OK);
+    assert_eq!(j.simple("fmi3ExitInitializationMode"), OK);
+    assert_eq!(j.update_discrete_states(), OK);
+    assert_eq!(j.simple("fmi3EnterContinuousTimeMode"), OK);
+    assert_eq!(j.set_time(0.05), OK);
+    assert_eq!(j.set_time(0.1 + 1e-6), ERROR);
+}
+
+/// fmi3SetTime may not go back before startTime, the last event or the second-last completed
+/// integrator step (FMI 3.0.2 section 3.2.1); FMI 2.0 before startTime or the last event (FMI
+/// 2.0.5 section 3.2.3). Going back within those bounds is allowed.
+#[test]
+fn set_time_does_not_go_back_past_the_last_event() {
+    let f3 = common::fmi3::every_model().iter().find(|f| f.has_me).unwrap();
+    let j = f3.instantiate("back3", true);
+    assert_eq!(j.enter_init(None, 1.0, None), OK);
+    assert_eq!(j.simple("fmi3ExitInitializationMode"), OK);
+    assert_eq!(j.update_discrete_states(), OK);
+    assert_eq!(j.simple("fmi3EnterContinuousTimeMode"), OK);
+    assert_eq!(j.set_time(1.1), OK);
+    assert_eq!(j.completed_integrator_step(false), OK);
+    assert_eq!(j.set_time(1.2), OK);
+    assert_eq!(j.completed_integrator_step(false), OK);
+    assert_eq!(j.set_time(1.15), OK, "after the second-last step: {:?}", j.sink.all());
+    assert_eq!(j.set_time(1.05), ERROR, "before the second-last completed integrator step");
+    assert_eq!(j.simple("fmi3Reset"), OK);
+    assert_eq!(j.enter_init(None, 1.0, None), OK);
+    assert_eq!(j.simple("fmi3ExitInitializationMode"), OK);
+    assert_eq!(j.update_discrete_states(), OK);
+    assert_eq!(j.simple("fmi3EnterContinuousTimeMode"), OK);
+    assert_eq!(j.set_time(0.5), ERROR, "before startTime");
+
+    let i = plant().me_instance("back2");
+    assert_eq!(unsafe { (i.api().setup_experiment)(i.c, 0, 0.0, 1.0, 0, 0.0) }, OK);
+    assert_eq!(i.enter_init(), OK);
+    assert_eq!(i.exit_init(), OK);
+    assert_eq!(i.new_discrete_states().0, OK);
+    assert_eq!(i.enter_continuous_time_mode(), OK);
+    assert_eq!(i.set_time(1.2), OK);
+    assert_eq!(i.enter_event_mode(), OK);
+    assert_eq!(i.new_discrete_states().0, OK);
+    assert_eq!(i.enter_continuous_time_mode(), OK);
+    assert_eq!(i.set_time(1.3), OK);
+    assert_eq!(i.set_time(1.25), OK, "back within continuous time");
+    let n = i.log_len();
+    assert_eq!(i.set_time(1.1), ERROR, "before the last event");
+    i.assert_logged_since(n, ERROR, "fmi2SetTime");
 }
 
 // ---- fmi2Instantiate ------------------------------------------------------------------------

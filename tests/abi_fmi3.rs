@@ -132,9 +132,13 @@ fn fmi3_co_simulation_runs_and_checks_like_fmi2() {
             // bad values refused as in FMI 2.0
             assert_eq!((f.reset)(i), OK);
             assert_eq!((f.set_f64)(i, [0u32].as_ptr(), 1, [f64::NAN].as_ptr(), 1), ERROR);
+            // fmi3GetNumberOfContinuousStates "can only be called in Model Exchange" (FMI 3.0.2
+            // section 2.3.2): refused on a Co-Simulation instance, untouched output.
+            assert_eq!((f.reset)(i), OK);
             let mut n = 99;
-            assert_eq!((f.n_states)(i, &mut n), OK);
-            assert_eq!(n, if model == "SphericalRobot" { 8 } else { 0 });
+            assert_eq!((f.n_states)(i, &mut n), ERROR);
+            assert_eq!(n, 99);
+            assert!(sink.has(ERROR, "a ModelExchange function, and this is a CoSimulation instance"), "{:?}", sink.all());
             (f.free)(i);
         }
         for (status, category, _) in sink.all() {

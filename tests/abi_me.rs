@@ -104,7 +104,8 @@ const FUNCTIONS: &[F] = &[
 ];
 
 impl F {
-    /// FMI 2.0 section 3.2.3, the table of allowed calls in Model Exchange.
+    /// FMI 2.0.5 section 3.2.3, the table of allowed calls in Model Exchange (every cell of it is
+    /// also checked against docs/state-tables.md by tests/state_tables.rs).
     fn allowed_in(self, st: St) -> bool {
         use F::*;
         match self {
@@ -118,10 +119,12 @@ impl F {
             EnterEventMode => matches!(st, EventMode | ContinuousTimeMode),
             NewDiscreteStates | EnterContinuousTimeMode => st == EventMode,
             CompletedIntegratorStep | SetContinuousStates => st == ContinuousTimeMode,
-            SetTime => matches!(st, EventMode | ContinuousTimeMode),
-            GetDerivatives => matches!(st, EventMode | ContinuousTimeMode | Terminated | Error),
+            // Event Mode: footnote 8, pure discrete-time FMUs only; this one has states.
+            SetTime => st == ContinuousTimeMode,
+            // Initialization Mode: the FMI 2.0.1 bugfix.
+            GetDerivatives => matches!(st, InitMode | EventMode | ContinuousTimeMode | Terminated | Error),
             GetEventIndicators | GetContinuousStates => matches!(st, InitMode | EventMode | ContinuousTimeMode | Terminated | Error),
-            GetNominalsOfContinuousStates => matches!(st, Instantiated | EventMode | ContinuousTimeMode | Terminated | Error),
+            GetNominalsOfContinuousStates => true,
             DoStep | GetRealStatus | GetBooleanStatus => false,
         }
     }

@@ -299,7 +299,7 @@ fn crc32(data: &[u8]) -> u32 {
     !crc
 }
 
-/// The documented format (docs/state-format.md): magic, version 7, payload length, CRC-32 of
+/// The documented format (docs/state-format.md): magic, version 8, payload length, CRC-32 of
 /// everything before it.
 #[test]
 fn serialized_format_matches_docs() {
@@ -307,7 +307,7 @@ fn serialized_format_matches_docs() {
         let i = fmu.instance(&format!("{}-format", fmu.model));
         let b = serialized(&i);
         assert_eq!(&b[..8], b"SHSMCFMU");
-        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 7);
+        assert_eq!(u32::from_le_bytes(b[8..12].try_into().unwrap()), 8);
         let n = u32::from_le_bytes(b[12..16].try_into().unwrap()) as usize;
         assert_eq!(b.len(), 16 + n + 4);
         assert_eq!(u32::from_le_bytes(b[16 + n..].try_into().unwrap()), crc32(&b[..16 + n]));

@@ -290,7 +290,7 @@ mod tests {
         let snapshot = |id: Identifier| {
             let mut model = HsmcController::new();
             model.identifier = Some(id);
-            Snapshot { interface: Interface::CoSimulation, fsm: Fsm::StepComplete, time: 1.0, dirty: false, values: values.clone(), model }.encode().unwrap()
+            Snapshot { interface: Interface::CoSimulation, fsm: Fsm::StepComplete, time: 1.0, event_time: f64::NEG_INFINITY, step_times: [f64::NEG_INFINITY; 2], dirty: false, values: values.clone(), model }.encode().unwrap()
         };
         let cfg = identifier::Config::default();
         assert!(Snapshot::<HsmcController>::decode(&snapshot(fill(&cfg, 6000))).is_ok());

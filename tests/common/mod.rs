@@ -11,6 +11,8 @@
 //!   declared category, legal status, right instance name).
 #![allow(dead_code)]
 
+pub mod fmi3;
+
 use libloading::Library;
 use std::ffi::{c_char, c_int, c_void, CStr, CString};
 use std::io::Read;

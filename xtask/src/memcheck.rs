@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 /// The test binaries that drive the FMUs through the C ABI.
-const SUITES: &[&str] = &["abi_conformance", "abi_state", "abi_fuzz", "abi_me", "abi_fmi3"];
+const SUITES: &[&str] = &["abi_conformance", "abi_state", "abi_fuzz", "abi_me", "abi_fmi3", "state_tables", "replays"];
 
 fn test_executables(py: &Path) -> Result<Vec<PathBuf>, String> {
     // --workspace as in `cargo xtask test`, so the features unify alike and the binaries are reused.

@@ -16,7 +16,11 @@
 //! - OMSimulator's SSP importer reads the system's master from an `org.openmodelica` annotation
 //!   at the end of `ssd:System` (`oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster
 //!   stepSize`, as OMSimulator's own exported SSDs place it); without it the import fails
-//!   ("[NewSystem] internal error"). The other masters ignore annotations of other types.
+//!   ("[NewSystem] internal error"). It also gives `absoluteTolerance` and `relativeTolerance`
+//!   (OMSimulator's defaults, 1e-4, as its own exports write them): OMSimulator 2.1.3 passes the
+//!   annotation's relativeTolerance to fmi2SetupExperiment with toleranceDefined = true, 0.0
+//!   where it is absent (SystemWC::importFromSSD_SimulationInformation). The other masters
+//!   ignore annotations of other types.
 //!
 //! The XML is written from a small template writer with full attribute/text escaping; the unit
 //! test below parses the result back (roxmltree) and checks the structure.
@@ -326,13 +330,24 @@ pub(crate) fn open_ssd(x: &mut Xml, name: &str, description: &str, source: &str)
     );
 }
 
+/// The tolerances OMSimulator reads from its master annotation (its own defaults).
+pub(crate) const OMS_TOLERANCE: &str = "0.0001";
+
 /// OMSimulator's fixed-step master, the last child of `ssd:System` (see the module's comment).
 pub(crate) fn master_annotation(x: &mut Xml) {
     x.start("ssd:Annotations", &[]);
     x.start("ssc:Annotation", &[("type", s("org.openmodelica"))]);
     x.start("oms:Annotations", &[]);
     x.start("oms:SimulationInformation", &[]);
-    x.empty("oms:FixedStepMaster", &[("description", s("oms-ma")), ("stepSize", format!("{STEP_SIZE}"))]);
+    x.empty(
+        "oms:FixedStepMaster",
+        &[
+            ("description", s("oms-ma")),
+            ("stepSize", format!("{STEP_SIZE}")),
+            ("absoluteTolerance", s(OMS_TOLERANCE)),
+            ("relativeTolerance", s(OMS_TOLERANCE)),
+        ],
+    );
     x.end();
     x.end();
     x.end();
@@ -436,6 +451,8 @@ mod tests {
         let master = ann.descendants().find(|n| n.has_tag_name((NS_OMS, "FixedStepMaster"))).unwrap();
         assert!(master.parent().unwrap().has_tag_name((NS_OMS, "SimulationInformation")));
         assert_eq!(master.attribute("stepSize"), Some("0.001"));
+        assert_eq!(master.attribute("absoluteTolerance"), Some(OMS_TOLERANCE));
+        assert_eq!(master.attribute("relativeTolerance"), Some(OMS_TOLERANCE));
     }
 
     #[test]

@@ -1,4 +1,5 @@
-//! The C-ABI suites (tests/abi_conformance.rs, abi_state.rs, abi_fuzz.rs), cross-compiled for
+//! The C-ABI suites (tests/abi_conformance.rs, abi_state.rs, abi_fuzz.rs, state_tables.rs,
+//! replays.rs), cross-compiled for
 //! x86_64-pc-windows-gnu and run under wine against the packed binaries/win64 DLLs (the suites
 //! load win64 when built for Windows, tests/common/mod.rs). Run by `cargo xtask test`.
 //!
@@ -10,8 +11,10 @@ use crate::{cross, fmu, memcheck, run, setup};
 use std::path::Path;
 use std::process::Command;
 
-/// The suites run under wine: those that load the FMI 2.0 binaries through tests/common.
-const SUITES: &[&str] = &["abi_conformance", "abi_state", "abi_fuzz"];
+/// The suites run under wine: those that load the binaries through tests/common (FMI 2.0's win64,
+/// FMI 3.0's x86_64-windows): the conformance suites, every cell of the state tables and the
+/// masters' call sequences.
+const SUITES: &[&str] = &["abi_conformance", "abi_state", "abi_fuzz", "state_tables", "replays"];
 
 pub fn abi_suites(py: &Path, fmus: &Path, prefix: &Path) -> Result<(), String> {
     let mut cargo = setup::dev_cargo(py)?;

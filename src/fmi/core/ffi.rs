@@ -94,7 +94,7 @@ pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
 use super::logger::Logger;
 use super::me::MeHooks;
 use super::snapshot::Snapshot;
-use super::state::{allowed, Interface, Mask};
+use super::state::{Interface, Op};
 use std::ffi::{c_char, CStr};
 
 /// The common part of fmi2Instantiate and fmi3Instantiate*: the name and the GUID (FMI 3.0: the
@@ -141,7 +141,7 @@ pub unsafe fn instantiate<M: Model>(
 /// As [`guarded`]; `categories` holds `n` NULL or NUL-terminated strings.
 pub unsafe fn set_debug_logging<M: Model>(c: *mut c_void, version: Version, func: &'static str, on: bool, n: usize, categories: *const *const c_char) -> Status {
     guarded::<M>(c, version, func, |inst| {
-        if !inst.check(func, allowed::ANY) {
+        if !inst.check(Op::SetDebugLogging) {
             return Status::Error;
         }
         let Some(cats) = slice(categories, n) else {
@@ -218,13 +218,15 @@ pub unsafe fn deserialize_fmu_state<M: Model>(c: *mut c_void, version: Version, 
     })
 }
 
-/// A function this FMU does not provide (the XML says so): an error, with the reason.
+/// A function this FMU does not provide (the XML says so): an error, with the reason (where the
+/// state table allows the call; elsewhere the illegal call sequence).
 ///
 /// # Safety
 /// As [`guarded`].
-pub unsafe fn unsupported<M: Model>(c: *mut c_void, version: Version, func: &'static str, mask: Mask, why: &'static str) -> Status {
+pub unsafe fn unsupported<M: Model>(c: *mut c_void, version: Version, op: Op, why: &'static str) -> Status {
+    let func = super::state::rule(version, op).name;
     guarded::<M>(c, version, func, |inst| {
-        if !inst.check(func, mask) {
+        if !inst.check(op) {
             return Status::Error;
         }
         inst.fail(format_args!("{func} is not supported: {why}"))

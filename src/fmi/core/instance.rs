@@ -10,7 +10,7 @@ use super::logger::Logger;
 use super::me::MeHooks;
 use super::model::{CoSimulation, Failure, Model, Phase};
 use super::snapshot::Snapshot;
-use super::state::{allowed, settable_in, Fsm, Interface, Mask, Status, Version};
+use super::state::{rule, settable_in, Fsm, Interface, Op, Status, Version};
 
 /// FNV-1a of the GUID and the FMI version: tags an instance so a pointer of another model, or of
 /// the other version's functions of the same library, is refused.
@@ -56,6 +56,15 @@ pub struct Instance<M: Model> {
     /// ([`Model::parameters_changed`]). Not part of an FMU state: set again on restoring one.
     params_dirty: bool,
     pub(super) model: M,
+    /// The experiment: startTime and, if the master defined one, stopTime (FMI 2.0.5 section
+    /// 2.1.6, FMI 3.0.2 section 2.3.2: computing past it is an error). Not part of an FMU state:
+    /// the experiment belongs to the instance, as its callbacks do.
+    pub(super) start: f64,
+    pub(super) stop: Option<f64>,
+    /// Model Exchange: the times fmi3SetTime may not go back past (FMI 3.0.2 section 3.2.1): the
+    /// last entry into event mode, and the second-last and last fmiCompletedIntegratorStep.
+    pub(super) event_time: f64,
+    pub(super) step_times: [f64; 2],
     /// FMU states handed out by this instance and not yet freed: a pointer not in this list is
     /// refused rather than dereferenced, and the rest are freed with the instance.
     states: Vec<*mut Snapshot<M>>,
@@ -83,6 +92,10 @@ impl<M: Model> Instance<M> {
             derived_stale: true,
             params_dirty: true,
             model: M::new(),
+            start: 0.0,
+            stop: None,
+            event_time: f64::NEG_INFINITY,
+            step_times: [f64::NEG_INFINITY; 2],
             states: Vec::new(),
         }
     }
@@ -99,43 +112,51 @@ impl<M: Model> Instance<M> {
         self.time
     }
 
-    /// Logs an error, enters the error state and returns Status::Error.
+    /// Logs an error, enters the error state and returns Status::Error. FMI 3.0 has no error
+    /// state: "If any function called in super state FMU State Settable returns fmi3Error, the
+    /// FMU enters state Terminated" (FMI 3.0.2 section 2.3.1).
     pub fn fail(&mut self, args: std::fmt::Arguments) -> Status {
         self.log.error(args);
-        self.fsm = Fsm::Error;
+        self.fsm = match self.version {
+            Version::Fmi2 => Fsm::Error,
+            Version::Fmi3 => Fsm::Terminated,
+        };
         Status::Error
     }
 
-    /// A function's name as this instance's FMI version calls it (messages name the function the
+    /// The name of `op`'s function in this instance's FMI version (messages name the function the
     /// master called).
-    pub fn fname(&self, fmi2: &'static str) -> &'static str {
-        match self.version {
-            Version::Fmi2 => fmi2,
-            Version::Fmi3 => super::state::fmi3_name(fmi2),
-        }
+    pub fn name(&self, op: Op) -> &'static str {
+        rule(self.version, op).name
+    }
+
+    pub fn version(&self) -> Version {
+        self.version
     }
 
     pub fn interface(&self) -> Interface {
         self.interface
     }
 
-    /// Is `func`, a function of `interface` only, allowed now? If not: log, error state, false.
-    pub fn check_for(&mut self, func: &str, interface: Interface, mask: Mask) -> bool {
-        if self.interface != interface {
-            let mine = self.interface;
-            self.fail(format_args!("{func}: Illegal call: a {interface:?} function, and this is a {mine:?} instance"));
-            return false;
-        }
-        self.check(func, mask)
-    }
-
-    /// Is `func` allowed in the current state? If not: log, error state, false.
-    pub fn check(&mut self, func: &str, mask: Mask) -> bool {
-        if self.fsm.bit() & mask != 0 {
+    /// Is `op` allowed in the current state, by the state table of this instance's version and
+    /// interface (docs/state-tables.md)? If not: log, error state, false.
+    pub fn check(&mut self, op: Op) -> bool {
+        let r = rule(self.version, op);
+        let mine = self.interface;
+        if self.fsm.bit() & r.mask(mine) != 0 {
             return true;
         }
-        let state = self.fsm;
-        self.fail(format_args!("{func}: Illegal call sequence ({func} is not allowed in state {state:?})"));
+        let func = r.name;
+        let other = match mine {
+            Interface::CoSimulation => Interface::ModelExchange,
+            Interface::ModelExchange => Interface::CoSimulation,
+        };
+        if r.mask(mine) == 0 && r.mask(other) != 0 {
+            self.fail(format_args!("{func}: Illegal call: a {other:?} function, and this is a {mine:?} instance"));
+        } else {
+            let state = self.fsm;
+            self.fail(format_args!("{func}: Illegal call sequence ({func} is not allowed in state {state:?})"));
+        }
         false
     }
 
@@ -190,8 +211,9 @@ impl<M: Model> Instance<M> {
     }
 
     /// The common part of every fmi2GetXXX: state, value references, types, fresh outputs.
-    fn prepare_get(&mut self, func: &str, vrs: &[u32], ty: VarType) -> Status {
-        if !self.check(func, allowed::GET) {
+    fn prepare_get(&mut self, op: Op, vrs: &[u32], ty: VarType) -> Status {
+        let func = self.name(op);
+        if !self.check(op) {
             return Status::Error;
         }
         let mut lazy = false;
@@ -223,8 +245,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        let f = self.fname("fmi2GetReal");
-        let s = self.prepare_get(f, vrs, VarType::Real);
+        let f = self.name(Op::GetReal);
+        let s = self.prepare_get(Op::GetReal, vrs, VarType::Real);
         if s == Status::Ok {
             // Status::Ok promises usable numbers: a model that evaluated to inf or NaN at finite
             // inputs and parameters (e.g. an overflow) is refused rather than passed on.
@@ -240,7 +262,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        let s = self.prepare_get(self.fname("fmi2GetInteger"), vrs, VarType::Integer);
+        let s = self.prepare_get(Op::GetInteger, vrs, VarType::Integer);
         if s == Status::Ok {
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = self.values.integer_at(vr);
@@ -250,7 +272,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
-        let s = self.prepare_get(self.fname("fmi2GetBoolean"), vrs, VarType::Boolean);
+        let s = self.prepare_get(Op::GetBoolean, vrs, VarType::Boolean);
         if s == Status::Ok {
             for (o, &vr) in out.iter_mut().zip(vrs) {
                 *o = self.values.boolean_at(vr) as i32;
@@ -259,14 +281,10 @@ impl<M: Model> Instance<M> {
         s
     }
 
-    /// No String variables: any value reference is unknown.
-    pub fn no_strings(&mut self, func: &str, vrs: &[u32], mask: Mask) -> Status {
-        self.none_of_type(func, "String", vrs, mask)
-    }
-
     /// No variables of type `ty`: any value reference is unknown, none is fine.
-    pub fn none_of_type(&mut self, func: &str, ty: &str, vrs: &[u32], mask: Mask) -> Status {
-        if !self.check(func, mask) {
+    pub fn none_of_type(&mut self, op: Op, ty: &str, vrs: &[u32]) -> Status {
+        let func = self.name(op);
+        if !self.check(op) {
             return Status::Error;
         }
         match vrs.first() {
@@ -302,8 +320,9 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    fn prepare_set(&mut self, func: &str, vrs: &[u32], ty: VarType, value: impl Fn(usize) -> f64) -> Status {
-        if !self.check(func, allowed::SET) {
+    fn prepare_set(&mut self, op: Op, vrs: &[u32], ty: VarType, value: impl Fn(usize) -> f64) -> Status {
+        let func = self.name(op);
+        if !self.check(op) {
             return Status::Error;
         }
         // Everything is checked before anything is written: a refused call changes no value.
@@ -349,7 +368,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
-        let s = self.prepare_set(self.fname("fmi2SetReal"), vrs, VarType::Real, |i| vals[i]);
+        let s = self.prepare_set(Op::SetReal, vrs, VarType::Real, |i| vals[i]);
         if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_real_at(vr, x);
@@ -359,7 +378,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
-        let s = self.prepare_set(self.fname("fmi2SetInteger"), vrs, VarType::Integer, |i| vals[i] as f64);
+        let s = self.prepare_set(Op::SetInteger, vrs, VarType::Integer, |i| vals[i] as f64);
         if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_integer_at(vr, x);
@@ -369,7 +388,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_boolean(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
-        let s = self.prepare_set(self.fname("fmi2SetBoolean"), vrs, VarType::Boolean, |_| 0.0);
+        let s = self.prepare_set(Op::SetBoolean, vrs, VarType::Boolean, |_| 0.0);
         if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_boolean_at(vr, x != 0);
@@ -378,11 +397,22 @@ impl<M: Model> Instance<M> {
         s
     }
 
+    /// fmi2SetupExperiment (FMI 3.0: the experiment part of fmi3EnterInitializationMode).
     pub fn setup_experiment(&mut self, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
-        let f = self.fname("fmi2SetupExperiment");
-        if !self.check(f, allowed::INSTANTIATED) {
+        let f = self.name(Op::SetupExperiment);
+        if !self.check(Op::SetupExperiment) {
             return Status::Error;
         }
+        self.experiment(f, tolerance, start, stop)
+    }
+
+    /// The experiment's arguments, for fmi2SetupExperiment and fmi3EnterInitializationMode (`f`
+    /// names the function called). startTime and stopTime must be finite with stop >= start
+    /// (anything else has no meaning as an interval of time); the tolerance is taken whatever it
+    /// is: the FMUs integrate with fixed substeps and use none, so no value of it can give a wrong
+    /// result ("An FMU for Co-Simulation might ignore this argument", FMI 2.0.5 section 2.1.6;
+    /// OMSimulator always passes toleranceDefined with 0.0). An unusable one is logged.
+    pub fn experiment(&mut self, f: &str, tolerance: Option<f64>, start: f64, stop: Option<f64>) -> Status {
         if !start.is_finite() {
             return self.fail(format_args!("{f}: startTime {start} is not finite"));
         }
@@ -393,15 +423,23 @@ impl<M: Model> Instance<M> {
         }
         if let Some(tol) = tolerance {
             if !(tol.is_finite() && tol > 0.0) {
-                return self.fail(format_args!("{f}: tolerance {tol} must be finite and positive"));
+                self.log.trace(format_args!("{f}: tolerance {tol} accepted and ignored (this FMU integrates with fixed substeps and uses no tolerance)"));
             }
         }
         self.time = start;
+        self.start = start;
+        self.stop = stop;
         Status::Ok
     }
 
+    /// Is `t` past stopTime? A master that sums its steps reaches stopTime with rounding, so the
+    /// margin is 1e-9 of the time (at least 1e-9).
+    pub(super) fn past_stop(&self, t: f64) -> Option<f64> {
+        self.stop.filter(|&stop| t - stop > 1e-9 * stop.abs().max(1.0))
+    }
+
     pub fn enter_initialization_mode(&mut self) -> Status {
-        if !self.check(self.fname("fmi2EnterInitializationMode"), allowed::INSTANTIATED) {
+        if !self.check(Op::EnterInitializationMode) {
             return Status::Error;
         }
         self.fsm = Fsm::InitializationMode;
@@ -410,8 +448,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn exit_initialization_mode(&mut self) -> Status {
-        let f = self.fname("fmi2ExitInitializationMode");
-        if !self.check(f, allowed::INIT_MODE) {
+        let f = self.name(Op::ExitInitializationMode);
+        if !self.check(Op::ExitInitializationMode) {
             return Status::Error;
         }
         let result = self
@@ -424,33 +462,38 @@ impl<M: Model> Instance<M> {
             };
             return self.apply_failure(f, e);
         }
-        // FMI 2.0: Co-Simulation is then at its first communication point, Model Exchange in
-        // event mode.
+        // Co-Simulation is then at its first communication point (FMI 3.0: Step Mode), Model
+        // Exchange in event mode: the first event.
         self.fsm = match self.interface {
             Interface::CoSimulation => Fsm::StepComplete,
             Interface::ModelExchange => Fsm::EventMode,
         };
+        self.event_time = self.time;
         self.dirty = true;
         self.refresh(f)
     }
 
     pub fn terminate(&mut self) -> Status {
-        if !self.check(self.fname("fmi2Terminate"), allowed::TERMINATE) {
+        if !self.check(Op::Terminate) {
             return Status::Error;
         }
         self.fsm = Fsm::Terminated;
         Status::Ok
     }
 
-    /// Back to the state after fmi2Instantiate: start values, time 0. Debug logging settings and
-    /// FMU states handed out stay as they are.
+    /// Back to the state after instantiation: start values, time 0, no experiment. Debug logging
+    /// settings and FMU states handed out stay as they are.
     pub fn reset(&mut self) -> Status {
-        if !self.check(self.fname("fmi2Reset"), allowed::ANY) {
+        if !self.check(Op::Reset) {
             return Status::Error;
         }
         self.values.reset_to_start(M::DESCRIPTION);
         self.model = M::new();
         self.time = 0.0;
+        self.start = 0.0;
+        self.stop = None;
+        self.event_time = f64::NEG_INFINITY;
+        self.step_times = [f64::NEG_INFINITY; 2];
         self.dirty = true;
         self.params_dirty = true;
         self.fsm = Fsm::Instantiated;
@@ -464,6 +507,8 @@ impl<M: Model> Instance<M> {
             interface: self.interface,
             fsm: self.fsm,
             time: self.time,
+            event_time: self.event_time,
+            step_times: self.step_times,
             dirty: self.dirty,
             values: self.values.clone(),
             model: self.model.clone(),
@@ -476,8 +521,8 @@ impl<M: Model> Instance<M> {
 
     /// fmi2GetFMUstate: `*slot` is NULL (allocate) or a state of this instance (overwrite).
     pub fn get_fmu_state(&mut self, slot: &mut *mut Snapshot<M>) -> Status {
-        let f = self.fname("fmi2GetFMUstate");
-        if !self.check(f, allowed::ANY) {
+        let f = self.name(Op::GetFMUState);
+        if !self.check(Op::GetFMUState) {
             return Status::Error;
         }
         let snap = self.snapshot();
@@ -497,8 +542,8 @@ impl<M: Model> Instance<M> {
     // p is dereferenced only after owns(p) has found it among the live Boxes this instance made.
     #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn set_fmu_state(&mut self, p: *mut Snapshot<M>) -> Status {
-        let f = self.fname("fmi2SetFMUstate");
-        if !self.check(f, allowed::ANY) {
+        let f = self.name(Op::SetFMUState);
+        if !self.check(Op::SetFMUState) {
             return Status::Error;
         }
         if !self.owns(p) {
@@ -512,6 +557,8 @@ impl<M: Model> Instance<M> {
         }
         self.fsm = snap.fsm;
         self.time = snap.time;
+        self.event_time = snap.event_time;
+        self.step_times = snap.step_times;
         self.dirty = snap.dirty;
         self.values.clone_from(&snap.values);
         self.model = snap.model.clone();
@@ -521,8 +568,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn free_fmu_state(&mut self, slot: &mut *mut Snapshot<M>) -> Status {
-        let f = self.fname("fmi2FreeFMUstate");
-        if !self.check(f, allowed::ANY) {
+        let f = self.name(Op::FreeFMUState);
+        if !self.check(Op::FreeFMUState) {
             return Status::Error;
         }
         if slot.is_null() {
@@ -538,8 +585,9 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    fn encode(&mut self, func: &str, p: *mut Snapshot<M>) -> Result<Vec<u8>, Status> {
-        if !self.check(func, allowed::ANY) {
+    fn encode(&mut self, op: Op, p: *mut Snapshot<M>) -> Result<Vec<u8>, Status> {
+        let func = self.name(op);
+        if !self.check(op) {
             return Err(Status::Error);
         }
         if !self.owns(p) {
@@ -550,7 +598,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn serialized_size(&mut self, p: *mut Snapshot<M>, size: &mut usize) -> Status {
-        match self.encode(self.fname("fmi2SerializedFMUstateSize"), p) {
+        match self.encode(Op::SerializedFMUStateSize, p) {
             Ok(bytes) => {
                 *size = bytes.len();
                 Status::Ok
@@ -560,8 +608,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn serialize(&mut self, p: *mut Snapshot<M>, out: &mut [u8]) -> Status {
-        let f = self.fname("fmi2SerializeFMUstate");
-        match self.encode(f, p) {
+        let f = self.name(Op::SerializeFMUState);
+        match self.encode(Op::SerializeFMUState, p) {
             Ok(bytes) if bytes.len() <= out.len() => {
                 out[..bytes.len()].copy_from_slice(&bytes);
                 Status::Ok
@@ -570,15 +618,15 @@ impl<M: Model> Instance<M> {
                 "{f}: buffer of {} bytes, the state needs {} (ask {})",
                 out.len(),
                 bytes.len(),
-                self.fname("fmi2SerializedFMUstateSize")
+                self.name(Op::SerializedFMUStateSize)
             )),
             Err(s) => s,
         }
     }
 
     pub fn deserialize(&mut self, buf: &[u8], slot: &mut *mut Snapshot<M>) -> Status {
-        let f = self.fname("fmi2DeSerializeFMUstate");
-        if !self.check(f, allowed::ANY) {
+        let f = self.name(Op::DeserializeFMUState);
+        if !self.check(Op::DeserializeFMUState) {
             return Status::Error;
         }
         if !slot.is_null() && !self.owns(*slot) {
@@ -605,15 +653,16 @@ impl<M: Model> Instance<M> {
 
     // ---- status -----------------------------------------------------------------------------
 
-    pub fn check_status(&mut self, func: &str) -> bool {
-        self.check_for(func, Interface::CoSimulation, allowed::STATUS)
+    /// fmi2Get*Status: allowed now?
+    pub fn check_status(&mut self, op: Op) -> bool {
+        self.check(op)
     }
 }
 
 impl<M: CoSimulation> Instance<M> {
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        let f = self.fname("fmi2DoStep");
-        if !self.check_for(f, Interface::CoSimulation, allowed::STEP_COMPLETE) {
+        let f = self.name(Op::DoStep);
+        if !self.check(Op::DoStep) {
             return Status::Error;
         }
         if !(h.is_finite() && h > 0.0) {
@@ -624,6 +673,11 @@ impl<M: CoSimulation> Instance<M> {
             return self.fail(format_args!(
                 "{f}: currentCommunicationPoint {t} is not the FMU's time {now}"
             ));
+        }
+        if let Some(stop) = self.past_stop(t + h) {
+            // FMI 2.0.5 section 2.1.6, FMI 3.0.2 section 2.3.2: "if the environment tries to
+            // compute past stopTime the FMU has to return fmi2Error".
+            return self.fail(format_args!("{f}: the step from {t} by {h} ends past stopTime {stop}"));
         }
         let s = self.refresh(f);
         if s != Status::Ok {
@@ -637,7 +691,10 @@ impl<M: CoSimulation> Instance<M> {
             }
             Err(e) => {
                 let s = self.apply_failure(f, e);
-                if s == Status::Discard {
+                // FMI 2.0: a discarded step leaves the slave in stepFailed; FMI 3.0 has no such
+                // state, a discard leaves the FMU "in the same state as before the call"
+                // (section 4.2.1), Step Mode.
+                if s == Status::Discard && self.version == Version::Fmi2 {
                     self.fsm = Fsm::StepFailed;
                 }
                 s

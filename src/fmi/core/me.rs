@@ -3,13 +3,13 @@
 //! for the derivative variables (and the event indicators' variables) and reads them back, and
 //! runs the event-mode calls. The checks
 //! are the same as for Co-Simulation: state masks (FMI 2.0 section 3.2.3), array sizes, finite
-//! numbers, and a failure that says why.
+//! numbers, and a failure that says why. Which call is allowed when: docs/state-tables.md.
 
 use super::description::Values;
 use super::instance::Instance;
 use super::logger::Logger;
 use super::model::{EventUpdate, Failure, Model, ModelExchange, ModelResult};
-use super::state::{allowed, Fsm, Interface, Mask, Status};
+use super::state::{Fsm, Op, Status, Version};
 
 /// A model's Model Exchange functions, taken at instantiation so that the generic instance needs
 /// no `ModelExchange` bound (a Co-Simulation-only model has none).
@@ -32,10 +32,6 @@ impl<M: ModelExchange> MeHooks<M> {
 }
 
 impl<M: Model> Instance<M> {
-    fn me_check(&mut self, func: &str, mask: Mask) -> bool {
-        self.check_for(func, Interface::ModelExchange, mask)
-    }
-
     fn hooks(&self) -> MeHooks<M> {
         // An ME instance is only ever made with its hooks (Instance::new).
         self.me.expect("Model Exchange instance without its hooks")
@@ -51,18 +47,19 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_event_mode(&mut self) -> Status {
-        if !self.me_check(self.fname("fmi2EnterEventMode"), allowed::ENTER_EVENT_MODE) {
+        if !self.check(Op::EnterEventMode) {
             return Status::Error;
         }
         self.fsm = Fsm::EventMode;
+        self.event_time = self.time;
         Status::Ok
     }
 
     /// fmi2NewDiscreteStates: the model's event update at the current values. This layer's models
     /// have no discrete states, so no further iteration and no time event is ever requested.
     pub fn new_discrete_states(&mut self, out: &mut EventUpdate) -> Status {
-        let f = self.fname("fmi2NewDiscreteStates");
-        if !self.me_check(f, allowed::EVENT_MODE) {
+        let f = self.name(Op::NewDiscreteStates);
+        if !self.check(Op::NewDiscreteStates) {
             return Status::Error;
         }
         let s = self.refresh(f);
@@ -79,29 +76,47 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn enter_continuous_time_mode(&mut self) -> Status {
-        if !self.me_check(self.fname("fmi2EnterContinuousTimeMode"), allowed::EVENT_MODE) {
+        if !self.check(Op::EnterContinuousTimeMode) {
             return Status::Error;
         }
         self.fsm = Fsm::ContinuousTimeMode;
         Status::Ok
     }
 
-    /// fmi2CompletedIntegratorStep: nothing to do (completedIntegratorStepNotNeeded); never asks
-    /// for event mode or termination (the event indicators do).
+    /// fmi2CompletedIntegratorStep: nothing to compute (completedIntegratorStepNotNeeded); never
+    /// asks for event mode or termination (the event indicators do). Its time is kept: FMI 3.0's
+    /// fmi3SetTime may not go back past the second-last one.
     pub fn completed_integrator_step(&mut self) -> Status {
-        if !self.me_check(self.fname("fmi2CompletedIntegratorStep"), allowed::CONTINUOUS_TIME_MODE) {
+        if !self.check(Op::CompletedIntegratorStep) {
             return Status::Error;
         }
+        self.step_times = [self.step_times[1], self.time];
         Status::Ok
     }
 
     pub fn set_time(&mut self, t: f64) -> Status {
-        let f = self.fname("fmi2SetTime");
-        if !self.me_check(f, allowed::SET_TIME) {
+        let f = self.name(Op::SetTime);
+        if !self.check(Op::SetTime) {
             return Status::Error;
         }
         if !t.is_finite() {
             return self.fail(format_args!("{f}: time {t} is not finite"));
+        }
+        // Back in time only over continuous time: never before the start or the last event
+        // (FMI 2.0.5 section 3.2.3: "As soon as an event occurred, going back in time is
+        // forbidden"), and in FMI 3.0 never before the second-last completed integrator step
+        // (FMI 3.0.2 section 3.2.1).
+        let (floor, what) = match self.version() {
+            Version::Fmi3 if self.step_times[0] > self.event_time.max(self.start) => (self.step_times[0], "the second-last fmi3CompletedIntegratorStep"),
+            _ if self.event_time > self.start => (self.event_time, "the last event"),
+            _ => (self.start, "startTime"),
+        };
+        if t < floor {
+            return self.fail(format_args!("{f}: time {t} is before {what} at {floor}"));
+        }
+        if let Some(stop) = self.past_stop(t) {
+            // FMI 2.0.5 section 2.1.6, FMI 3.0.2 section 2.3.2: computing past stopTime is an error.
+            return self.fail(format_args!("{f}: time {t} is past stopTime {stop}"));
         }
         self.time = t;
         self.dirty = true;
@@ -109,9 +124,9 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
-        let f = self.fname("fmi2SetContinuousStates");
+        let f = self.name(Op::SetContinuousStates);
         let states = M::DESCRIPTION.states;
-        if !self.me_check(f, allowed::CONTINUOUS_TIME_MODE) || !self.check_len(f, "states", x.len(), states.len()) {
+        if !self.check(Op::SetContinuousStates) || !self.check_len(f, "states", x.len(), states.len()) {
             return Status::Error;
         }
         // Checked before anything is written: a refused call changes no state.
@@ -128,9 +143,10 @@ impl<M: Model> Instance<M> {
 
     /// Reads the variables `vr(state)` of every state after bringing them up to date (in the
     /// error state, as they are).
-    fn read_states(&mut self, func: &str, mask: Mask, out: &mut [f64], vr: impl Fn(&super::description::ContinuousState) -> u32) -> Status {
+    fn read_states(&mut self, op: Op, out: &mut [f64], vr: impl Fn(&super::description::ContinuousState) -> u32) -> Status {
+        let func = self.name(op);
         let states = M::DESCRIPTION.states;
-        if !self.me_check(func, mask) || !self.check_len(func, "states", out.len(), states.len()) {
+        if !self.check(op) || !self.check_len(func, "states", out.len(), states.len()) {
             return Status::Error;
         }
         if self.fsm != Fsm::Error {
@@ -146,11 +162,11 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Status {
-        let s = self.read_states(self.fname("fmi2GetDerivatives"), allowed::GET_DERIVATIVES, dx, |st| st.derivative);
+        let s = self.read_states(Op::GetDerivatives, dx, |st| st.derivative);
         if s == Status::Ok {
             if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
                 let name = M::DESCRIPTION.variables[M::DESCRIPTION.states[k].derivative as usize].name;
-                let f = self.fname("fmi2GetDerivatives");
+                let f = self.name(Op::GetDerivatives);
                 return self.fail(format_args!("{f}: {name} = {} is not finite at these states and inputs", dx[k]));
             }
         }
@@ -158,13 +174,13 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
-        self.read_states(self.fname("fmi2GetContinuousStates"), allowed::GET_STATES, x, |st| st.state)
+        self.read_states(Op::GetContinuousStates, x, |st| st.state)
     }
 
     /// All states are of order one (angles and rates in rad, rad/s).
     pub fn get_nominals(&mut self, x: &mut [f64]) -> Status {
-        let f = self.fname("fmi2GetNominalsOfContinuousStates");
-        if !self.me_check(f, allowed::GET_NOMINALS) || !self.check_len(f, "states", x.len(), M::DESCRIPTION.states.len()) {
+        let f = self.name(Op::GetNominalsOfContinuousStates);
+        if !self.check(Op::GetNominalsOfContinuousStates) || !self.check_len(f, "states", x.len(), M::DESCRIPTION.states.len()) {
             return Status::Error;
         }
         x.fill(1.0);
@@ -173,9 +189,9 @@ impl<M: Model> Instance<M> {
 
     /// The event indicators are variables the model computes with the others (the XML names them).
     pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
-        let f = self.fname("fmi2GetEventIndicators");
+        let f = self.name(Op::GetEventIndicators);
         let vrs = M::DESCRIPTION.event_indicators;
-        if !self.me_check(f, allowed::GET_EVENT_INDICATORS) || !self.check_len(f, "event indicators", out.len(), vrs.len()) {
+        if !self.check(Op::GetEventIndicators) || !self.check_len(f, "event indicators", out.len(), vrs.len()) {
             return Status::Error;
         }
         if self.fsm != Fsm::Error {

@@ -9,4 +9,5 @@ pub mod logger;
 pub mod me;
 pub mod model;
 pub mod snapshot;
+pub mod tables;
 pub mod state;

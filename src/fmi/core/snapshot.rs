@@ -29,7 +29,9 @@ pub const MAGIC: &[u8; 8] = b"SHSMCFMU";
 /// derivative variables der_p .. der_alpha, its event indicator and `time` (40 variables),
 /// HsmcController's `time` (47).
 /// 7: law 2's identifier keeps the sums of its k-error fit ((L20b), `torque_fit`).
-pub const FORMAT_VERSION: u32 = 7;
+/// 8: the times Model Exchange may not go back past (the last event, the last two completed
+/// integrator steps), after the time.
+pub const FORMAT_VERSION: u32 = 8;
 const HEADER: usize = 16;
 const TRAILER: usize = 4;
 
@@ -41,6 +43,9 @@ pub struct Snapshot<M: Model> {
     pub interface: Interface,
     pub fsm: Fsm,
     pub time: f64,
+    /// Model Exchange: fmi3SetTime may not go back past these (FMI 3.0.2 section 3.2.1).
+    pub event_time: f64,
+    pub step_times: [f64; 2],
     pub dirty: bool,
     pub values: Values,
     pub model: M,

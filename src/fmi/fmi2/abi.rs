@@ -8,7 +8,7 @@ use crate::fmi::core::instance::Instance;
 use crate::fmi::core::logger::{Logger, Sink};
 use crate::fmi::core::me::MeHooks;
 use crate::fmi::core::model::{CoSimulation, EventUpdate, Model};
-use crate::fmi::core::state::{allowed, Interface, Mask, Status, Version};
+use crate::fmi::core::state::{Interface, Op, Status, Version};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Runs `f` on the instance behind `c` (the core's guarded entry, FMI 2.0 tag).
@@ -162,7 +162,7 @@ setter!(set_boolean, "fmi2SetBoolean", i32, set_boolean);
 /// FMI 2.0 pointer rules.
 pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *mut fmi2String) -> fmi2Status {
     guarded::<M>(c, "fmi2GetString", |inst| match (slice(vr, nvr), slice_mut(value, nvr)) {
-        (Some(vr), Some(_)) => inst.no_strings("fmi2GetString", vr, allowed::GET),
+        (Some(vr), Some(_)) => inst.none_of_type(Op::GetString, "String", vr),
         _ => null_array(inst, "fmi2GetString", nvr),
     })
 }
@@ -170,7 +170,7 @@ pub unsafe fn get_string<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize,
 /// FMI 2.0 pointer rules.
 pub unsafe fn set_string<M: Model>(c: fmi2Component, vr: *const u32, nvr: usize, value: *const fmi2String) -> fmi2Status {
     guarded::<M>(c, "fmi2SetString", |inst| match (slice(vr, nvr), slice(value, nvr)) {
-        (Some(vr), Some(_)) => inst.no_strings("fmi2SetString", vr, allowed::SET),
+        (Some(vr), Some(_)) => inst.none_of_type(Op::SetString, "String", vr),
         _ => null_array(inst, "fmi2SetString", nvr),
     })
 }
@@ -210,8 +210,8 @@ pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi2Component, buf: *const fmi2
 ///
 /// # Safety
 /// FMI 2.0 pointer rules.
-pub unsafe fn unsupported<M: Model>(c: fmi2Component, func: &'static str, mask: Mask, why: &'static str) -> fmi2Status {
-    ffi::unsupported::<M>(c, Version::Fmi2, func, mask, why).into()
+pub unsafe fn unsupported<M: Model>(c: fmi2Component, op: Op, why: &'static str) -> fmi2Status {
+    ffi::unsupported::<M>(c, Version::Fmi2, op, why).into()
 }
 
 /// # Safety
@@ -229,12 +229,12 @@ fn no_status<M: Model>(inst: &mut Instance<M>, func: &str, kind: fmi2StatusKind)
 }
 
 macro_rules! status_getter {
-    ($name:ident, $func:literal, $t:ty, |$inst:ident, $kind:ident| $body:expr) => {
+    ($name:ident, $func:literal, $op:ident, $t:ty, |$inst:ident, $kind:ident| $body:expr) => {
         /// # Safety
         /// FMI 2.0 pointer rules.
         pub unsafe fn $name<M: Model>(c: fmi2Component, $kind: fmi2StatusKind, value: *mut $t) -> fmi2Status {
             guarded::<M>(c, $func, |$inst| {
-                if !$inst.check_status($func) {
+                if !$inst.check_status(Op::$op) {
                     return Status::Error;
                 }
                 let Some(value) = value.as_mut() else {
@@ -251,11 +251,11 @@ macro_rules! status_getter {
         }
     };
 }
-status_getter!(get_status, "fmi2GetStatus", fmi2Status, |inst, kind| { let _ = (&inst, kind); None::<fmi2Status> });
-status_getter!(get_real_status, "fmi2GetRealStatus", f64, |inst, kind| (kind == fmi2LastSuccessfulTime).then(|| inst.time()));
-status_getter!(get_integer_status, "fmi2GetIntegerStatus", i32, |inst, kind| { let _ = (&inst, kind); None::<i32> });
-status_getter!(get_boolean_status, "fmi2GetBooleanStatus", i32, |inst, kind| (kind == fmi2Terminated).then_some(fmi2False));
-status_getter!(get_string_status, "fmi2GetStringStatus", fmi2String, |inst, kind| { let _ = (&inst, kind); None::<fmi2String> });
+status_getter!(get_status, "fmi2GetStatus", GetStatus, fmi2Status, |inst, kind| { let _ = (&inst, kind); None::<fmi2Status> });
+status_getter!(get_real_status, "fmi2GetRealStatus", GetRealStatus, f64, |inst, kind| (kind == fmi2LastSuccessfulTime).then(|| inst.time()));
+status_getter!(get_integer_status, "fmi2GetIntegerStatus", GetIntegerStatus, i32, |inst, kind| { let _ = (&inst, kind); None::<i32> });
+status_getter!(get_boolean_status, "fmi2GetBooleanStatus", GetBooleanStatus, i32, |inst, kind| (kind == fmi2Terminated).then_some(fmi2False));
+status_getter!(get_string_status, "fmi2GetStringStatus", GetStringStatus, fmi2String, |inst, kind| { let _ = (&inst, kind); None::<fmi2String> });
 
 // ---- Model Exchange ---------------------------------------------------------------------------
 
@@ -369,7 +369,7 @@ macro_rules! export_fmi2 {
     (@cs $model:ty, $me:expr) => {
         const _: () = {
             use $crate::fmi::fmi2::abi as a;
-            use $crate::fmi::core::state::allowed;
+            use $crate::fmi::core::state::Op;
             use $crate::fmi::fmi2::types::*;
             type M = $model;
             const NO_DIRECTIONAL: &str = "providesDirectionalDerivative is false";
@@ -434,23 +434,23 @@ macro_rules! export_fmi2 {
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(c: fmi2Component, _u: *const fmi2ValueReference, _nu: usize,
                 _k: *const fmi2ValueReference, _nk: usize, _dk: *const fmi2Real, _du: *mut fmi2Real) -> fmi2Status {
-                a::unsupported::<M>(c, "fmi2GetDirectionalDerivative", allowed::GET, NO_DIRECTIONAL)
+                a::unsupported::<M>(c, Op::GetDirectionalDerivative, NO_DIRECTIONAL)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize,
                 _o: *const fmi2Integer, _v: *const fmi2Real) -> fmi2Status {
-                a::unsupported::<M>(c, "fmi2SetRealInputDerivatives", allowed::SET, NO_DERIVATIVES)
+                a::unsupported::<M>(c, Op::SetRealInputDerivatives, NO_DERIVATIVES)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(c: fmi2Component, _vr: *const fmi2ValueReference, _n: usize,
                 _o: *const fmi2Integer, _v: *mut fmi2Real) -> fmi2Status {
-                a::unsupported::<M>(c, "fmi2GetRealOutputDerivatives", allowed::OUTPUT_DERIVATIVES, NO_DERIVATIVES)
+                a::unsupported::<M>(c, Op::GetRealOutputDerivatives, NO_DERIVATIVES)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, no_prior: fmi2Boolean) -> fmi2Status { a::do_step::<M>(c, t, h, no_prior) }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-                a::unsupported::<M>(c, "fmi2CancelStep", allowed::NONE, "doStep is synchronous and never returns fmi2Pending")
+                a::unsupported::<M>(c, Op::CancelStep, "doStep is synchronous and never returns fmi2Pending")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, k: fmi2StatusKind, v: *mut fmi2Status) -> fmi2Status { a::get_status::<M>(c, k, v) }

@@ -15,7 +15,7 @@ use crate::fmi::core::instance::Instance;
 use crate::fmi::core::logger::{Logger, Sink};
 use crate::fmi::core::me::MeHooks;
 use crate::fmi::core::model::{CoSimulation, EventUpdate, Model};
-use crate::fmi::core::state::{allowed, Interface, Mask, Status, Version};
+use crate::fmi::core::state::{Interface, Op, Status, Version};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 const V: Version = Version::Fmi3;
@@ -133,7 +133,10 @@ pub unsafe fn enter_initialization_mode<M: Model>(
     stop: f64,
 ) -> fmi3Status {
     guarded::<M>(c, "fmi3EnterInitializationMode", |inst| {
-        let s = inst.setup_experiment((tolerance_defined != 0).then_some(tolerance), start, (stop_defined != 0).then_some(stop));
+        if !inst.check(Op::EnterInitializationMode) {
+            return Status::Error;
+        }
+        let s = inst.experiment("fmi3EnterInitializationMode", (tolerance_defined != 0).then_some(tolerance), start, (stop_defined != 0).then_some(stop));
         if s != Status::Ok {
             return s;
         }
@@ -204,9 +207,10 @@ pub unsafe fn set_int32<M: Model>(c: fmi3Instance, vr: *const u32, nvr: usize, v
 ///
 /// # Safety
 /// FMI 3.0 pointer rules: `vr` holds `nvr` elements.
-pub unsafe fn no_variables<M: Model>(c: fmi3Instance, func: &'static str, ty: &'static str, set: bool, vr: *const u32, nvr: usize) -> fmi3Status {
+pub unsafe fn no_variables<M: Model>(c: fmi3Instance, op: Op, ty: &'static str, vr: *const u32, nvr: usize) -> fmi3Status {
+    let func = crate::fmi::core::state::rule(V, op).name;
     guarded::<M>(c, func, |inst| match slice(vr, nvr) {
-        Some(vr) => inst.none_of_type(func, ty, vr, if set { allowed::SET } else { allowed::GET }),
+        Some(vr) => inst.none_of_type(op, ty, vr),
         None => inst.fail(format_args!("{func}: NULL array with nValueReferences = {nvr}")),
     })
 }
@@ -246,8 +250,8 @@ pub unsafe fn deserialize_fmu_state<M: Model>(c: fmi3Instance, buf: *const fmi3B
 ///
 /// # Safety
 /// FMI 3.0 pointer rules.
-pub unsafe fn unsupported<M: Model>(c: fmi3Instance, func: &'static str, mask: Mask, why: &'static str) -> fmi3Status {
-    ffi::unsupported::<M>(c, V, func, mask, why).into()
+pub unsafe fn unsupported<M: Model>(c: fmi3Instance, op: Op, why: &'static str) -> fmi3Status {
+    ffi::unsupported::<M>(c, V, op, why).into()
 }
 
 /// # Safety
@@ -343,9 +347,10 @@ me_getter!(get_nominals_of_continuous_states, "fmi3GetNominalsOfContinuousStates
 ///
 /// # Safety
 /// FMI 3.0 pointer rules.
-pub unsafe fn get_number<M: Model>(c: fmi3Instance, func: &'static str, n: usize, out: *mut usize) -> fmi3Status {
+pub unsafe fn get_number<M: Model>(c: fmi3Instance, op: Op, n: usize, out: *mut usize) -> fmi3Status {
+    let func = crate::fmi::core::state::rule(V, op).name;
     guarded::<M>(c, func, |inst| {
-        if !inst.check(func, allowed::ANY) {
+        if !inst.check(op) {
             return Status::Error;
         }
         match out.as_mut() {
@@ -377,6 +382,7 @@ macro_rules! export_fmi3 {
     (@me $model:ty) => {
         const _: () = {
             use $crate::fmi::fmi3::abi as a;
+            use $crate::fmi::core::state::Op;
             use $crate::fmi::fmi3::types::*;
             type M = $model;
             #[no_mangle]
@@ -402,18 +408,18 @@ macro_rules! export_fmi3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: fmi3Instance, n: *mut usize) -> fmi3Status {
-                a::get_number::<M>(c, "fmi3GetNumberOfEventIndicators", <M as $crate::fmi::Model>::DESCRIPTION.event_indicators.len(), n)
+                a::get_number::<M>(c, Op::GetNumberOfEventIndicators, <M as $crate::fmi::Model>::DESCRIPTION.event_indicators.len(), n)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: fmi3Instance, n: *mut usize) -> fmi3Status {
-                a::get_number::<M>(c, "fmi3GetNumberOfContinuousStates", <M as $crate::fmi::Model>::DESCRIPTION.states.len(), n)
+                a::get_number::<M>(c, Op::GetNumberOfContinuousStates, <M as $crate::fmi::Model>::DESCRIPTION.states.len(), n)
             }
         };
     };
     (@common $model:ty, $me:expr) => {
         const _: () = {
             use $crate::fmi::fmi3::abi as a;
-            use $crate::fmi::core::state::allowed;
+            use $crate::fmi::core::state::Op;
             use $crate::fmi::fmi3::types::*;
             type M = $model;
             const NO_DIRECTIONAL: &str = "providesDirectionalDerivatives and providesAdjointDerivatives are false";
@@ -476,42 +482,42 @@ macro_rules! export_fmi3 {
             pub unsafe extern "C" fn fmi3SetInt32(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, v: *const fmi3Int32, n: usize) -> fmi3Status {
                 a::set_int32::<M>(c, vr, nvr, v, n)
             }
-            $crate::export_fmi3!(@none fmi3GetFloat32, fmi3SetFloat32, "Float32", f32);
-            $crate::export_fmi3!(@none fmi3GetInt8, fmi3SetInt8, "Int8", i8);
-            $crate::export_fmi3!(@none fmi3GetUInt8, fmi3SetUInt8, "UInt8", u8);
-            $crate::export_fmi3!(@none fmi3GetInt16, fmi3SetInt16, "Int16", i16);
-            $crate::export_fmi3!(@none fmi3GetUInt16, fmi3SetUInt16, "UInt16", u16);
-            $crate::export_fmi3!(@none fmi3GetUInt32, fmi3SetUInt32, "UInt32", u32);
-            $crate::export_fmi3!(@none fmi3GetInt64, fmi3SetInt64, "Int64", i64);
-            $crate::export_fmi3!(@none fmi3GetUInt64, fmi3SetUInt64, "UInt64", u64);
-            $crate::export_fmi3!(@none fmi3GetBoolean, fmi3SetBoolean, "Boolean", fmi3Boolean);
-            $crate::export_fmi3!(@none fmi3GetString, fmi3SetString, "String", fmi3String);
+            $crate::export_fmi3!(@none fmi3GetFloat32, GetFloat32, fmi3SetFloat32, SetFloat32, "Float32", f32);
+            $crate::export_fmi3!(@none fmi3GetInt8, GetInt8, fmi3SetInt8, SetInt8, "Int8", i8);
+            $crate::export_fmi3!(@none fmi3GetUInt8, GetUInt8, fmi3SetUInt8, SetUInt8, "UInt8", u8);
+            $crate::export_fmi3!(@none fmi3GetInt16, GetInt16, fmi3SetInt16, SetInt16, "Int16", i16);
+            $crate::export_fmi3!(@none fmi3GetUInt16, GetUInt16, fmi3SetUInt16, SetUInt16, "UInt16", u16);
+            $crate::export_fmi3!(@none fmi3GetUInt32, GetUInt32, fmi3SetUInt32, SetUInt32, "UInt32", u32);
+            $crate::export_fmi3!(@none fmi3GetInt64, GetInt64, fmi3SetInt64, SetInt64, "Int64", i64);
+            $crate::export_fmi3!(@none fmi3GetUInt64, GetUInt64, fmi3SetUInt64, SetUInt64, "UInt64", u64);
+            $crate::export_fmi3!(@none fmi3GetBoolean, GetBoolean, fmi3SetBoolean, SetBoolean, "Boolean", fmi3Boolean);
+            $crate::export_fmi3!(@none fmi3GetString, GetString, fmi3SetString, SetString, "String", fmi3String);
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetBinary(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _sizes: *mut usize,
                 _v: *mut fmi3Binary, _n: usize) -> fmi3Status {
-                a::no_variables::<M>(c, "fmi3GetBinary", "Binary", false, vr, nvr)
+                a::no_variables::<M>(c, Op::GetBinary, "Binary", vr, nvr)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetBinary(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _sizes: *const usize,
                 _v: *const fmi3Binary, _n: usize) -> fmi3Status {
-                a::no_variables::<M>(c, "fmi3SetBinary", "Binary", true, vr, nvr)
+                a::no_variables::<M>(c, Op::SetBinary, "Binary", vr, nvr)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetClock(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *mut fmi3Clock) -> fmi3Status {
-                a::no_variables::<M>(c, "fmi3GetClock", "Clock", false, vr, nvr)
+                a::no_variables::<M>(c, Op::GetClock, "Clock", vr, nvr)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetClock(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *const fmi3Clock) -> fmi3Status {
-                a::no_variables::<M>(c, "fmi3SetClock", "Clock", true, vr, nvr)
+                a::no_variables::<M>(c, Op::SetClock, "Clock", vr, nvr)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(c: fmi3Instance, _vr: fmi3ValueReference, _n: *mut usize) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3GetNumberOfVariableDependencies", allowed::ANY, "the dependencies are in the modelDescription's ModelStructure")
+                a::unsupported::<M>(c, Op::GetNumberOfVariableDependencies, "the dependencies are in the modelDescription's ModelStructure")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetVariableDependencies(c: fmi3Instance, _dep: fmi3ValueReference, _ei: *mut usize,
                 _ind: *mut fmi3ValueReference, _eii: *mut usize, _kinds: *mut fmi3DependencyKind, _n: usize) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3GetVariableDependencies", allowed::ANY, "the dependencies are in the modelDescription's ModelStructure")
+                a::unsupported::<M>(c, Op::GetVariableDependencies, "the dependencies are in the modelDescription's ModelStructure")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetFMUState(c: fmi3Instance, s: *mut fmi3FMUState) -> fmi3Status { a::get_fmu_state::<M>(c, s) }
@@ -534,52 +540,52 @@ macro_rules! export_fmi3 {
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetDirectionalDerivative(c: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize,
                 _k: *const fmi3ValueReference, _nk: usize, _seed: *const fmi3Float64, _ns: usize, _sens: *mut fmi3Float64, _nsens: usize) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3GetDirectionalDerivative", allowed::GET, NO_DIRECTIONAL)
+                a::unsupported::<M>(c, Op::GetDirectionalDerivative, NO_DIRECTIONAL)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetAdjointDerivative(c: fmi3Instance, _u: *const fmi3ValueReference, _nu: usize,
                 _k: *const fmi3ValueReference, _nk: usize, _seed: *const fmi3Float64, _ns: usize, _sens: *mut fmi3Float64, _nsens: usize) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3GetAdjointDerivative", allowed::GET, NO_DIRECTIONAL)
+                a::unsupported::<M>(c, Op::GetAdjointDerivative, NO_DIRECTIONAL)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3EnterConfigurationMode", allowed::NONE, NO_CONFIGURATION)
+                a::unsupported::<M>(c, Op::EnterConfigurationMode, NO_CONFIGURATION)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3ExitConfigurationMode", allowed::NONE, NO_CONFIGURATION)
+                a::unsupported::<M>(c, Op::ExitConfigurationMode, NO_CONFIGURATION)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetIntervalDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _i: *mut fmi3Float64,
-                _q: *mut fmi3IntervalQualifier) -> fmi3Status { a::unsupported::<M>(c, "fmi3GetIntervalDecimal", allowed::NONE, NO_CLOCKS) }
+                _q: *mut fmi3IntervalQualifier) -> fmi3Status { a::unsupported::<M>(c, Op::GetIntervalDecimal, NO_CLOCKS) }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetIntervalFraction(c: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _i: *mut u64,
-                _r: *mut u64, _q: *mut fmi3IntervalQualifier) -> fmi3Status { a::unsupported::<M>(c, "fmi3GetIntervalFraction", allowed::NONE, NO_CLOCKS) }
+                _r: *mut u64, _q: *mut fmi3IntervalQualifier) -> fmi3Status { a::unsupported::<M>(c, Op::GetIntervalFraction, NO_CLOCKS) }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetShiftDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _s: *mut fmi3Float64) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3GetShiftDecimal", allowed::NONE, NO_CLOCKS)
+                a::unsupported::<M>(c, Op::GetShiftDecimal, NO_CLOCKS)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetShiftFraction(c: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _s: *mut u64, _r: *mut u64) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3GetShiftFraction", allowed::NONE, NO_CLOCKS)
+                a::unsupported::<M>(c, Op::GetShiftFraction, NO_CLOCKS)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetIntervalDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _i: *const fmi3Float64) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3SetIntervalDecimal", allowed::NONE, NO_CLOCKS)
+                a::unsupported::<M>(c, Op::SetIntervalDecimal, NO_CLOCKS)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetIntervalFraction(c: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _i: *const u64,
-                _r: *const u64) -> fmi3Status { a::unsupported::<M>(c, "fmi3SetIntervalFraction", allowed::NONE, NO_CLOCKS) }
+                _r: *const u64) -> fmi3Status { a::unsupported::<M>(c, Op::SetIntervalFraction, NO_CLOCKS) }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetShiftDecimal(c: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _s: *const fmi3Float64) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3SetShiftDecimal", allowed::NONE, NO_CLOCKS)
+                a::unsupported::<M>(c, Op::SetShiftDecimal, NO_CLOCKS)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetShiftFraction(c: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize, _s: *const u64,
-                _r: *const u64) -> fmi3Status { a::unsupported::<M>(c, "fmi3SetShiftFraction", allowed::NONE, NO_CLOCKS) }
+                _r: *const u64) -> fmi3Status { a::unsupported::<M>(c, Op::SetShiftFraction, NO_CLOCKS) }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3EvaluateDiscreteStates", allowed::NONE, "providesEvaluateDiscreteStates is false")
+                a::unsupported::<M>(c, Op::EvaluateDiscreteStates, "providesEvaluateDiscreteStates is false")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3UpdateDiscreteStates(c: fmi3Instance, need: *mut fmi3Boolean, terminate: *mut fmi3Boolean,
@@ -588,12 +594,12 @@ macro_rules! export_fmi3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3EnterStepMode", allowed::NONE, NO_EVENT_MODE_CS)
+                a::unsupported::<M>(c, Op::EnterStepMode, NO_EVENT_MODE_CS)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetOutputDerivatives(c: fmi3Instance, _vr: *const fmi3ValueReference, _n: usize,
                 _o: *const fmi3Int32, _v: *mut fmi3Float64, _nv: usize) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3GetOutputDerivatives", allowed::OUTPUT_DERIVATIVES, "maxOutputDerivativeOrder is 0")
+                a::unsupported::<M>(c, Op::GetOutputDerivatives, "maxOutputDerivativeOrder is 0")
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3DoStep(c: fmi3Instance, t: fmi3Float64, h: fmi3Float64, no_prior: fmi3Boolean,
@@ -602,18 +608,18 @@ macro_rules! export_fmi3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3ActivateModelPartition(c: fmi3Instance, _clock: fmi3ValueReference, _t: fmi3Float64) -> fmi3Status {
-                a::unsupported::<M>(c, "fmi3ActivateModelPartition", allowed::NONE, "scheduled execution is not supported")
+                a::unsupported::<M>(c, Op::ActivateModelPartition, "scheduled execution is not supported")
             }
         };
     };
-    (@none $get:ident, $set:ident, $ty:literal, $t:ty) => {
+    (@none $get:ident, $getop:ident, $set:ident, $setop:ident, $ty:literal, $t:ty) => {
         #[no_mangle]
         pub unsafe extern "C" fn $get(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *mut $t, _n: usize) -> fmi3Status {
-            a::no_variables::<M>(c, stringify!($get), $ty, false, vr, nvr)
+            a::no_variables::<M>(c, Op::$getop, $ty, vr, nvr)
         }
         #[no_mangle]
         pub unsafe extern "C" fn $set(c: fmi3Instance, vr: *const fmi3ValueReference, nvr: usize, _v: *const $t, _n: usize) -> fmi3Status {
-            a::no_variables::<M>(c, stringify!($set), $ty, true, vr, nvr)
+            a::no_variables::<M>(c, Op::$setop, $ty, vr, nvr)
         }
     };
 }
