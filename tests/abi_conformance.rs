@@ -927,8 +927,9 @@ fn setup_experiment_arguments_are_checked() {
 /// A defined stopTime is enforced (FMI 2.0.5 section 2.1.6, FMI 3.0.2 section 2.3.2: "if the
 /// environment tries to compute past stopTime the FMU has to return fmi2Error"), with a margin of
 /// 1e-9 of the time for the rounding of masters that sum their steps: 100 summed steps of 1 ms
-/// reach 0.1 (0.10000000000000007), one more is refused; Model Exchange's setTime likewise. Both
-/// versions, both interfaces.
+/// reach 0.1 (0.10000000000000007), one more is refused. Both versions. Model Exchange's setTime
+/// past stopTime is accepted and logged: integrators step past their output time and
+/// interpolate back (fmpy's CVODE does on the last interval).
 #[test]
 fn stop_time_is_enforced_with_a_margin_for_summed_steps() {
     for fmu in every_model() {
@@ -966,8 +967,11 @@ fn stop_time_is_enforced_with_a_margin_for_summed_steps() {
     assert_eq!(i.exit_init(), OK);
     assert_eq!(i.new_discrete_states().0, OK);
     assert_eq!(i.enter_continuous_time_mode(), OK);
+    // Model Exchange: an integrator's own steps past stopTime (CVODE interpolating back to it)
+    // are accepted, logged under logAll.
     assert_eq!(i.set_time(0.1 + 1e-12), OK, "{:?}", i.logs());
-    assert_eq!(i.set_time(0.1 + 1e-6), ERROR);
+    assert_eq!(i.set_time(0.1 + 1e-3), OK, "{:?}", i.logs());
+    assert!(i.logs().iter().any(|e| e.status == OK && e.message.contains("past stopTime")), "{:?}", i.logs());
     let f3 = common::fmi3::every_model().iter().find(|f| f.has_me).unwrap();
     let j = f3.instantiate("stop-me3", true);
     assert_eq!(j.enter_init(None, 0.0, Some(0.1)), OK);
@@ -975,7 +979,7 @@ fn stop_time_is_enforced_with_a_margin_for_summed_steps() {
     assert_eq!(j.update_discrete_states(), OK);
     assert_eq!(j.simple("fmi3EnterContinuousTimeMode"), OK);
     assert_eq!(j.set_time(0.05), OK);
-    assert_eq!(j.set_time(0.1 + 1e-6), ERROR);
+    assert_eq!(j.set_time(0.1 + 1e-3), OK, "{:?}", j.sink.all());
 }
 
 /// fmi3SetTime may not go back before startTime, the last event or the second-last completed

@@ -115,8 +115,12 @@ impl<M: Model> Instance<M> {
             return self.fail(format_args!("{f}: time {t} is before {what} at {floor}"));
         }
         if let Some(stop) = self.past_stop(t) {
-            // FMI 2.0.5 section 2.1.6, FMI 3.0.2 section 2.3.2: computing past stopTime is an error.
-            return self.fail(format_args!("{f}: time {t} is past stopTime {stop}"));
+            // Accepted: an integrator that steps past its output time and interpolates back
+            // (CVODE in CV_NORMAL mode, as fmpy and PyFMI run it) evaluates the derivatives
+            // beyond stopTime on the last interval; the derivatives there are well defined and
+            // the master reports nothing past stopTime. Co-Simulation, where the FMU itself
+            // would compute past it, refuses (fmi2DoStep).
+            self.log.trace(format_args!("{f}: time {t} is past stopTime {stop}: accepted for the integrator's own steps"));
         }
         self.time = t;
         self.dirty = true;
