@@ -156,10 +156,10 @@ pub fn law(m: &Measurement, r: &[f64; 3], k: &Params) -> Output {
         + k.big_c * k.c2 * theta_dot + k.big_c * t.f2 + k.big_c * k.d2 * sw(s2)
         + k.p1 * sw(big_s) + k.p2 * big_s)
         / den;
-    let tau2_sat = tau2.clamp(-k.tau2_max, k.tau2_max);
+    let tau2_sat = crate::num::clip_sym(tau2, k.tau2_max);
     // eq. (57), with the tau2 actually applied
     let tau1 = -(k.p1_prime * sw(s1) + k.p2_prime * s1 + k.c1 * phi_dot + t.f1 + t.big_f1 * tau2_sat) * inv_k1;
-    let tau1_sat = tau1.clamp(-k.tau1_max, k.tau1_max);
+    let tau1_sat = crate::num::clip_sym(tau1, k.tau1_max);
     Output {
         tau1: tau1_sat,
         tau2: tau2_sat,

@@ -159,7 +159,7 @@ fn solve3(m: &[[f64; 3]; 3], y: &[f64; 3]) -> Option<[f64; 3]> {
 /// uncertainty k_sigma / sqrt(sum(e^2)), at most k_prior; (0, k_prior) before any informing block.
 fn relative_error(cfg: &Config, ee: f64, ew: f64) -> (f64, f64) {
     if ee > 0.0 {
-        ((ew / ee).clamp(-2.0 * cfg.k_prior, 2.0 * cfg.k_prior), (cfg.k_sigma / ee.sqrt()).min(cfg.k_prior))
+        (crate::num::clip_sym(ew / ee, 2.0 * cfg.k_prior), (cfg.k_sigma / ee.sqrt()).min(cfg.k_prior))
     } else {
         (0.0, cfg.k_prior)
     }

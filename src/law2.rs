@@ -18,6 +18,7 @@
 //! A sampled-data law: [`step`] is evaluated once per communication point with the time since the
 //! previous one; its whole memory is [`Internal`] (part of the FMU state).
 
+use crate::num::clip_sym;
 use crate::hsmc::{wrap_pi, Measurement};
 use crate::identifier::Prediction;
 use crate::plant::disturbance_rates;
@@ -592,7 +593,7 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
         }
         MODE_MOVE => {
             // eigen-axis move; u held near alpha_d with a bounded trim delta toward the across-u demand
-            let dlt = (au * ap / (au * au + pr.a_floor * pr.a_floor)).clamp(-pr.trim_max, pr.trim_max);
+            let dlt = clip_sym(au * ap / (au * au + pr.a_floor * pr.a_floor), pr.trim_max);
             let e_a = ah - (n.alpha_d + dlt);
             let (u, s) = scalar_smc(e_a, dah, pr.c_m, a_al, pr.rho, pr.k_s);
             (u / (pr.k1 - 2.0 * pr.k4), s) // alpha'' = (k1 - 2 k4) tau1
@@ -646,7 +647,7 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
                 n.dither = 0;
             }
             let (a_dith, share) = if n.dither == 1 && turn > 0.0 && ramp > 0.0 {
-                let a = (2.0 * a_perp / turn).clamp(-cap, cap);
+                let a = clip_sym(2.0 * a_perp / turn, cap);
                 (a, ((a.abs() - 2.0 * pr.dither_off / turn) / ramp).clamp(0.0, 1.0))
             } else {
                 (0.0, 0.0) // off, or no roll budget: nothing to push with
@@ -654,7 +655,7 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             // the amplitude follows that share by at most its full value per dither period, so
             // the dither starts and stops smoothly, not with a step of chi_d and of the push
             let slew = pr.dither_w * h / TAU;
-            let share = n.envelope + (share - n.envelope).clamp(-slew, slew);
+            let share = n.envelope + clip_sym(share - n.envelope, slew);
             n.envelope = share;
             let b = b_max * share;
             n.phase = (n.phase + pr.dither_w * h) % TAU;
@@ -669,12 +670,12 @@ fn evaluate(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], h
             (-acc / pr.k1, e_chi)
         }
     };
-    let tau2 = (au / pr.k2).clamp(-pr.tau2_max, pr.tau2_max);
-    let mut tau1 = tau1.clamp(-pr.tau1_max, pr.tau1_max); // no integrator anywhere: no wind-up
+    let tau2 = clip_sym(au / pr.k2, pr.tau2_max);
+    let mut tau1 = clip_sym(tau1, pr.tau1_max); // no integrator anywhere: no wind-up
     // (L26) tau1 ramps: at most 2 A_r / k1 per tau1_ramp; the observer (L5) is fed what is applied
     let d = 2.0 * a_rl / (pr.k1.abs() * pr.tau1_ramp) * h;
     if d > 0.0 && d.is_finite() {
-        tau1 = n.tau1_prev + (tau1 - n.tau1_prev).clamp(-d, d);
+        tau1 = n.tau1_prev + clip_sym(tau1 - n.tau1_prev, d);
     }
     n.tau1_prev = tau1;
     (Output { tau1, tau2, mode: n.mode, sy, sz, s1, gamma: gam, chi }, n)

@@ -8,6 +8,7 @@
 //!   hold uses; [`tracking`]: law 3, law 2 following moving references.
 //! - [`models`]: the two FMU models, over the variable tables generated from `modelDescription/`.
 //! - [`closed_loop`]: the plant and the controller wired in Rust, as the reference for tests.
+//! - [`num`]: limits of values that come from outside, which never panic.
 
 pub mod closed_loop;
 pub mod fmi;
@@ -15,5 +16,6 @@ pub mod hsmc;
 pub mod identifier;
 pub mod law2;
 pub mod models;
+pub mod num;
 pub mod plant;
 pub mod tracking;

@@ -65,7 +65,7 @@ pub fn step(pr: &Params, st: &Internal, x: &Measurement, reference: &[f64; 3], r
     // (T1) along u = (cos alpha, sin alpha) of the body (q, r) plane
     let delta = (a[1] * ca + a[2] * sa) + k_hold * (w[1] * ca + w[2] * sa);
     // law 2's tau2 is its demand / k2 clipped; a clipped one stays clipped the same way
-    out.tau2 = (out.tau2 + delta / pr.k2).clamp(-pr.tau2_max, pr.tau2_max);
+    out.tau2 = crate::num::clip_sym(out.tau2 + delta / pr.k2, pr.tau2_max);
     (out, next)
 }
 

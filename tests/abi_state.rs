@@ -495,3 +495,75 @@ fn law2_identifier_window_round_trips() {
     assert_eq!(l2.plant.free_state(&mut sp), OK);
     assert_eq!(l2.ctrl.free_state(&mut sc), OK);
 }
+
+/// Issue 37: a serialized state is untrusted input. Mutants of real states (law 2 in a closed
+/// loop, the plant, the arc experiment's models) whose payload is altered and re-framed with a
+/// valid CRC, so that only the checks behind the frame stand between them and the model: each is
+/// refused by fmi2DeSerializeFMUstate (naming the field), or it restores and then runs 20 steps
+/// without a panic (the layer's catch would log "a panic was caught"; its message would reach the
+/// master's stderr). Half the mutants write a hostile number (NaN, inf, +-1.3e163, -1, 0) over
+/// eight bytes at a random place, where postcard keeps a f64 as it is; the others flip bytes.
+/// ABI_FUZZ_CASES mutants per state (default 2000).
+#[test]
+fn reframed_mutants_are_refused_or_run_cleanly() {
+    let cases = std::env::var("ABI_FUZZ_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(2000u64);
+    let mut l = Loop::with("mutants", |_, c| assert_eq!(c.set_integer(&[c.fmu.vr("law")], &[2]), OK));
+    let _ = l.run(400, H);
+    let mut sources = vec![(plant(), serialized(&l.plant)), (controller(), serialized(&l.ctrl))];
+    for fmu in every_model().into_iter().skip(2) {
+        let i = fmu.instance(&format!("{}-mutant-source", fmu.model));
+        i.init();
+        for k in 0..50 {
+            assert_eq!(i.do_step(k as f64 * H, H), OK);
+        }
+        sources.push((fmu, serialized(&i)));
+    }
+    let hostile: [f64; 7] = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1.3e163, -1.3e163, -1.0, 0.0];
+    let mut rng = Rng::new(37);
+    for (fmu, bytes) in sources {
+        let n = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+        let (mut refused, mut ran) = (0, 0);
+        for case in 0..cases {
+            let mut b = bytes.clone();
+            if rng.chance(50) {
+                let at = 16 + rng.below((n - 8) as u64) as usize;
+                b[at..at + 8].copy_from_slice(&rng.pick(&hostile).to_le_bytes());
+            } else {
+                for _ in 0..1 + rng.below(3) {
+                    let at = 16 + rng.below(n as u64) as usize;
+                    b[at] ^= 1 << rng.below(8);
+                }
+            }
+            let crc = crc32(&b[..16 + n]);
+            b[16 + n..].copy_from_slice(&crc.to_le_bytes());
+            let i = fmu.instance(&format!("{}-mutant-{case}", fmu.model));
+            i.init();
+            let mut s = null_mut();
+            if i.deserialize(&b, &mut s) != OK {
+                refused += 1;
+                assert!(i.logs().iter().any(|e| e.status == ERROR && e.message.contains("fmi2DeSerializeFMUstate")), "{:?}", i.logs());
+                continue;
+            }
+            ran += 1;
+            if i.set_state(s) == OK {
+                let inputs: Vec<u32> = fmu.vars_where(|v| v.ty == Ty::Real && v.is("input")).iter().map(|v| v.vr).collect();
+                for _ in 0..20 {
+                    let (st, t) = i.get_real_status(LAST_SUCCESSFUL_TIME);
+                    if st != OK {
+                        break;
+                    }
+                    let _ = i.set_real(&inputs, &vec![0.1; inputs.len()]);
+                    if i.do_step(t, H) != OK {
+                        break;
+                    }
+                    let _ = i.get_real(&fmu.real_outputs());
+                }
+            }
+            let _ = i.free_state(&mut s);
+            let panics: Vec<_> = i.logs().into_iter().filter(|e| e.message.contains("panic")).collect();
+            assert!(panics.is_empty(), "{}: mutant {case} reached a panic: {panics:?}", fmu.model);
+        }
+        eprintln!("{}: {refused} mutants refused, {ran} restored and ran, no panic", fmu.model);
+        assert!(ran > 0 && refused > 0, "{}: the mutants must exercise both paths ({refused} refused, {ran} ran)", fmu.model);
+    }
+}

@@ -298,6 +298,6 @@ mod tests {
         let forged = fill(&identifier::Config { block: 1e-3, ..cfg }, 1000);
         assert!(forged.len() > 900);
         let err = Snapshot::<HsmcController>::decode(&snapshot(forged)).err().expect("refused");
-        assert!(err.contains("does not fit"), "{err}");
+        assert!(err.contains("model memory of HsmcController is not plausible"), "{err}");
     }
 }

@@ -640,6 +640,10 @@ impl<M: Model> Instance<M> {
             let (theirs, mine) = (snap.interface, self.interface);
             return self.fail(format_args!("{f}: the buffer holds a state of a {theirs:?} instance, this is a {mine:?} instance"));
         }
+        if self.version == Version::Fmi3 && matches!(snap.fsm, Fsm::Error | Fsm::StepFailed) {
+            // FMI 3.0 has neither state: an FMI 2.0 instance's state in an error or stepFailed.
+            return self.fail(format_args!("{f}: the buffer holds a state in {:?}, which FMI 3.0 has not", snap.fsm));
+        }
         if slot.is_null() {
             let p = Box::into_raw(Box::new(snap));
             self.states.push(p);

@@ -89,9 +89,55 @@ impl<M: Model> Snapshot<M> {
         if guid != M::DESCRIPTION.guid {
             return Err(format!("state of another FMU (GUID {guid})"));
         }
-        if !snap.values.fits(M::DESCRIPTION) || !snap.time.is_finite() || !snap.model.state_is_plausible() {
-            return Err("state does not fit this model".into());
-        }
+        snap.check(M::DESCRIPTION)?;
         Ok(snap)
+    }
+
+    /// A state read from bytes is untrusted input: it is held to the checks the same values would
+    /// meet through the API, and refused whole, naming the first field that fails. Every Real is
+    /// finite (no call of the API stores a non-finite one: setReal refuses them, a non-finite
+    /// result is refused when it is read); inputs and parameters are within their XML `min`/`max`,
+    /// as setReal and setInteger require; the FMI state is one of the interface's; the times are
+    /// finite (the Model Exchange bounds finite or -inf, none yet); the model's own memory is
+    /// plausible ([`Model::state_is_plausible`]). Calculated parameters are not trusted: setting
+    /// the state marks the parameters changed, so the model derives them again.
+    pub fn check(&self, md: &super::description::ModelDescription) -> Result<(), String> {
+        use super::description::{Causality, VarType};
+        if !self.values.fits(md) {
+            return Err(format!("the state's values do not fit this model ({} variables)", md.variables.len()));
+        }
+        let ok_states: &[Fsm] = match self.interface {
+            Interface::CoSimulation => &[Fsm::Instantiated, Fsm::InitializationMode, Fsm::StepComplete, Fsm::StepFailed, Fsm::Terminated, Fsm::Error],
+            Interface::ModelExchange => &[Fsm::Instantiated, Fsm::InitializationMode, Fsm::EventMode, Fsm::ContinuousTimeMode, Fsm::Terminated, Fsm::Error],
+        };
+        if !ok_states.contains(&self.fsm) {
+            return Err(format!("the state's FMI state {:?} is not one of a {:?} instance", self.fsm, self.interface));
+        }
+        if !self.time.is_finite() {
+            return Err(format!("the state's time {} is not finite", self.time));
+        }
+        for (what, t) in [("last event", self.event_time), ("second-last step", self.step_times[0]), ("last step", self.step_times[1])] {
+            if !(t.is_finite() || t == f64::NEG_INFINITY) || t > self.time {
+                return Err(format!("the state's time of the {what} {t} is not a time before {}", self.time));
+            }
+        }
+        for (k, v) in md.variables.iter().enumerate() {
+            let settable = matches!(v.causality, Causality::Input | Causality::Parameter);
+            let x = match v.var_type {
+                VarType::Real => self.values.real_at(k as u32),
+                VarType::Integer => self.values.integer_at(k as u32) as f64,
+                VarType::Boolean => continue,
+            };
+            if !x.is_finite() {
+                return Err(format!("the state's {} = {x} is not a finite number", v.name));
+            }
+            if settable && (x < v.min || x > v.max) {
+                return Err(format!("the state's {} = {x} is outside [{}, {}]", v.name, v.min, v.max));
+            }
+        }
+        if !self.model.state_is_plausible() {
+            return Err(format!("the state's model memory of {} is not plausible", md.model_identifier));
+        }
+        Ok(())
     }
 }
