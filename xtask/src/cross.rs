@@ -114,7 +114,12 @@ fn zig() -> Result<PathBuf, String> {
 
 /// target/tools/cargo-zigbuild/bin/cargo-zigbuild at the pinned version, installed on first use.
 fn cargo_zigbuild() -> Result<PathBuf, String> {
-    let (name, version) = CARGO_ZIGBUILD;
+    cargo_tool(CARGO_ZIGBUILD)
+}
+
+/// target/tools/NAME/bin/NAME: a cargo tool from crates.io at the pinned version (`cargo install
+/// --locked`), installed on first use.
+pub fn cargo_tool((name, version): (&str, &str)) -> Result<PathBuf, String> {
     let root = tools().join(name);
     let bin = root.join("bin").join(name);
     let installed = Command::new(&bin).arg("--version").output().ok();

@@ -14,6 +14,7 @@ mod cross;
 mod fmi3;
 mod fmu;
 mod hold_bound;
+mod fuzz;
 mod memcheck;
 mod montecarlo;
 mod python;
@@ -63,6 +64,13 @@ enum Cmd {
     /// What any law could hold at the end of the Monte Carlo's runs (a linear-programme bound):
     /// target/study/hold_bound.md, hold_bound.csv.
     HoldBound(hold_bound::Options),
+    /// Coverage-guided fuzzing of crafted FMU states (cargo-fuzz, libFuzzer, AddressSanitizer):
+    /// dist for this machine, the seed corpus, then the fuzzer for the given time.
+    Fuzz {
+        /// How long to fuzz, in seconds.
+        #[arg(long, default_value_t = 1800)]
+        seconds: u64,
+    },
 }
 
 /// The workspace root (the parent of xtask/).
@@ -100,6 +108,7 @@ fn main() -> ExitCode {
         Cmd::Bench { bench_args } => bench::bench(&bench_args),
         Cmd::Montecarlo(opts) => montecarlo::run_study(&opts),
         Cmd::HoldBound(opts) => hold_bound::run(&opts),
+        Cmd::Fuzz { seconds } => fuzz_only(seconds),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -120,13 +129,24 @@ fn dist(platforms: &[String]) -> Result<(), String> {
     fmu::dist_for(&chosen).map(|_| ())
 }
 
+/// How long `cargo xtask test` fuzzes crafted FMU states.
+const FUZZ_SECONDS: u64 = 60;
+
+fn fuzz_only(seconds: u64) -> Result<(), String> {
+    setup::ensure(&[&setup::C_COMPILER, &setup::CXX_COMPILER, &setup::PYTHON_VENV])?;
+    let py = python::venv()?;
+    let host: Vec<fmu::Target> = fmu::targets().into_iter().filter(|t| t.fmi2() == "linux64").collect();
+    let fmus = fmu::dist_for(&host)?;
+    fuzz::state(&py, &fmus, seconds)
+}
+
 fn test(pytest_args: &[String]) -> Result<(), String> {
     // What the machine lacks first, before any long build; then the venv, which also brings
     // libclang for the importer's bindings. On x86_64 Linux the tests also run the win64 DLLs
     // under wine, from a C master they cross-compile (tests/platforms.rs).
     let targets = fmu::targets();
     let builds: Vec<cross::Build> = targets.iter().map(|t| t.build).collect();
-    let mut needs = vec![&setup::C_COMPILER, &setup::PYTHON_VENV, &setup::VALGRIND];
+    let mut needs = vec![&setup::C_COMPILER, &setup::CXX_COMPILER, &setup::PYTHON_VENV, &setup::VALGRIND];
     needs.extend(cross::needs(&builds));
     let windows = targets.contains(&fmu::WIN64);
     if windows {
@@ -148,6 +168,9 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     if let Some(prefix) = &prefix {
         wine::abi_suites(&py, &fmus, prefix)?;
     }
+    // Crafted FMU states through a coverage-guided fuzzer, bounded (issue 37; `cargo xtask fuzz`
+    // for a long run).
+    fuzz::state(&py, &fmus, FUZZ_SECONDS)?;
     let refs = reference::write_all(&target_dir().join("reference"))?;
     crosscheck(&py, &fmus)?;
     let mut cmd = Command::new(&py);

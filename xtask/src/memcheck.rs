@@ -43,7 +43,10 @@ pub fn memcheck(py: &Path, fmu_dir: &Path) -> Result<(), String> {
         let mut cmd = Command::new("valgrind");
         // "possibly lost" is left out: libtest's own main-thread handle shows up as one such
         // block (docs/guarantees.md); definite and indirect leaks and every access error count.
+        // tests/valgrind.supp: glibc's own dlopen scope array, nothing of the FMUs (the file says why).
+        let supp = format!("--suppressions={}", crate::root().join("tests").join("valgrind.supp").display());
         cmd.args(["-q", "--leak-check=full", "--show-leak-kinds=definite,indirect", "--errors-for-leak-kinds=definite,indirect", "--error-exitcode=1"])
+            .arg(supp)
             .arg(&exe)
             .args(["--test-threads=1", "-q"])
             .env("FMU_DIR", fmu_dir)

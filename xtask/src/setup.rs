@@ -57,6 +57,14 @@ pub const C_COMPILER: SystemNeed = SystemNeed {
     present: || runs("cc", &["-print-file-name=include"]) && Path::new("/usr/include/stdlib.h").exists(),
 };
 
+/// A C++ compiler: libFuzzer, which cargo xtask test's fuzzer links, is C++ built from source
+/// (libfuzzer-sys).
+pub const CXX_COMPILER: SystemNeed = SystemNeed {
+    what: "a C++ compiler (c++; the fuzzer's libFuzzer is built from source)",
+    debian: &["g++"],
+    present: || runs("c++", &["--version"]),
+};
+
 /// What to do about the missing needs: nothing, install these Debian packages, or stop with this line.
 #[derive(Debug, PartialEq)]
 enum Plan {
