@@ -218,22 +218,12 @@ impl Run {
                 }
             }
             ("setup_experiment", None) => {
-                let (td, tol) = optional(args, "tol");
-                let (sd, stop) = optional(args, "stop");
-                let start = num(args, "start").unwrap_or(0.0);
-                self.start = start;
-                self.t_cs = start;
-                self.t_me = start;
+                let ((td, tol), start, (sd, stop)) = self.experiment(args);
                 unsafe { (fmu.api.setup_experiment)(self.v2().c, td as i32, tol, start, sd as i32, stop) }
             }
             ("enter_init", None) => self.v2().enter_init(),
             ("enter_init", Some(_)) => {
-                let (td, tol) = optional(args, "tol");
-                let (sd, stop) = optional(args, "stop");
-                let start = num(args, "start").unwrap_or(0.0);
-                self.start = start;
-                self.t_cs = start;
-                self.t_me = start;
+                let ((td, tol), start, (sd, stop)) = self.experiment(args);
                 self.v3().enter_init(td.then_some(tol), start, sd.then_some(stop))
             }
             ("exit_init", None) => self.v2().exit_init(),
@@ -353,6 +343,14 @@ impl Run {
             ("get_fmu_state" | "set_fmu_state" | "free_fmu_state" | "serialize" | "deserialize", _) => self.fmu_state(name, args),
             (other, v) => panic!("no replay of {other} for FMI {}", if v.is_some() { 3 } else { 2 }),
         }
+    }
+
+    /// The experiment's arguments (tolerance, start, stop; each flag and value) of fmi2SetupExperiment
+    /// and fmi3EnterInitializationMode; the replay's clocks start at the start time.
+    fn experiment(&mut self, args: &HashMap<String, String>) -> ((bool, f64), f64, (bool, f64)) {
+        let start = num(args, "start").unwrap_or(0.0);
+        (self.start, self.t_cs, self.t_me) = (start, start, start);
+        (optional(args, "tol"), start, optional(args, "stop"))
     }
 
     fn values(&self, set: bool, ty: Ty, vrs: &[u32], vals: &[f64]) -> Status {
