@@ -64,10 +64,10 @@ enum Cmd {
     /// What any law could hold at the end of the Monte Carlo's runs (a linear-programme bound):
     /// target/study/hold_bound.md, hold_bound.csv.
     HoldBound(hold_bound::Options),
-    /// Coverage-guided fuzzing of crafted FMU states (cargo-fuzz, libFuzzer, AddressSanitizer):
-    /// dist for this machine, the seed corpus, then the fuzzer for the given time.
+    /// Coverage-guided fuzzing (cargo-fuzz, libFuzzer, AddressSanitizer) of crafted FMU states and
+    /// of random call sequences: dist for this machine, the seed corpus, then each target.
     Fuzz {
-        /// How long to fuzz, in seconds.
+        /// How long to fuzz each target, in seconds.
         #[arg(long, default_value_t = 1800)]
         seconds: u64,
     },
@@ -129,15 +129,15 @@ fn dist(platforms: &[String]) -> Result<(), String> {
     fmu::dist_for(&chosen).map(|_| ())
 }
 
-/// How long `cargo xtask test` fuzzes crafted FMU states.
-const FUZZ_SECONDS: u64 = 60;
+/// How long `cargo xtask test` fuzzes each target (crafted FMU states, random call sequences).
+const FUZZ_SECONDS: u64 = 45;
 
 fn fuzz_only(seconds: u64) -> Result<(), String> {
     setup::ensure(&[&setup::C_COMPILER, &setup::CXX_COMPILER, &setup::PYTHON_VENV])?;
     let py = python::venv()?;
     let host: Vec<fmu::Target> = fmu::targets().into_iter().filter(|t| t.fmi2() == "linux64").collect();
     let fmus = fmu::dist_for(&host)?;
-    fuzz::state(&py, &fmus, seconds)
+    fuzz::all(&py, &fmus, seconds)
 }
 
 fn test(pytest_args: &[String]) -> Result<(), String> {
@@ -170,7 +170,7 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     }
     // Crafted FMU states through a coverage-guided fuzzer, bounded (issue 37; `cargo xtask fuzz`
     // for a long run).
-    fuzz::state(&py, &fmus, FUZZ_SECONDS)?;
+    fuzz::all(&py, &fmus, FUZZ_SECONDS)?;
     let refs = reference::write_all(&target_dir().join("reference"))?;
     crosscheck(&py, &fmus)?;
     let mut cmd = Command::new(&py);
