@@ -1330,3 +1330,34 @@ fn singular_law_is_logged_once_per_episode_with_finite_bounded_torques() {
         assert_eq!(warnings(&i), episode);
     }
 }
+
+/// A continuous-time state may be set with fmi2SetReal in continuous-time mode (FMI 2.0.5
+/// section 3.2.3, footnote 5, the 2.0.1 clarification) and with fmi3SetFloat64 in continuous-time
+/// and event mode (FMI 3.0.2 sections 3.2.1, 2.3.5), as fmiSetContinuousStates would set it; FMI
+/// 2.0's event mode allows inputs and tunable parameters only.
+#[test]
+fn model_exchange_states_are_settable_as_the_tables_say() {
+    let p = plant();
+    let k = p.states.iter().position(|&vr| vr == p.vr("theta")).expect("theta is a state");
+    let i = p.me_instance("set-state");
+    i.me_init();
+    assert_eq!(i.set_real(&[p.vr("theta")], &[0.3]), OK, "{:?}", i.logs());
+    assert_eq!(i.get_states().1[k], 0.3);
+    assert_eq!(i.enter_event_mode(), OK);
+    let n = i.log_len();
+    assert_eq!(i.set_real(&[p.vr("theta")], &[0.4]), ERROR, "FMI 2.0 event mode: inputs and tunable parameters only");
+    i.assert_logged_since(n, ERROR, "theta");
+
+    let f3 = common::fmi3::every_model().iter().find(|f| f.has_me).unwrap();
+    let j = f3.instantiate("set-state3", true);
+    j.init();
+    assert_eq!(j.set_real(&[p.vr("theta")], &[0.25]), OK, "FMI 3.0 event mode: {:?}", j.sink.all());
+    assert_eq!(j.update_discrete_states(), OK);
+    assert_eq!(j.simple("fmi3EnterContinuousTimeMode"), OK);
+    assert_eq!(j.set_real(&[p.vr("theta")], &[0.35]), OK, "{:?}", j.sink.all());
+    assert_eq!(j.array("fmi3GetContinuousStates", p.states.len()).1[k], 0.35);
+    // A Co-Simulation instance integrates its states itself: not settable there.
+    let c = p.instance("set-state-cs");
+    c.init();
+    assert_eq!(c.set_real(&[p.vr("theta")], &[0.3]), ERROR);
+}

@@ -294,8 +294,18 @@ impl<M: Model> Instance<M> {
     }
 
     /// May this variable be set now?
+    /// May `v` be set now? [`settable_in`]'s rules, and in Model Exchange a continuous-time state
+    /// in continuous-time mode (FMI 2.0.5 section 3.2.3 footnote 5; FMI 3.0.2 section 3.2.1) and,
+    /// in FMI 3.0, in event mode (section 2.3.5): the same as fmiSetContinuousStates of that one.
+    fn settable(&self, v: &Variable) -> bool {
+        settable_in(v, self.fsm)
+            || (self.interface == Interface::ModelExchange
+                && (self.fsm == Fsm::ContinuousTimeMode || (self.fsm == Fsm::EventMode && self.version == Version::Fmi3))
+                && M::DESCRIPTION.states.iter().any(|s| s.state == v.value_reference))
+    }
+
     fn check_settable(&mut self, func: &str, v: &Variable) -> Status {
-        if settable_in(v, self.fsm) {
+        if self.settable(v) {
             return Status::Ok;
         }
         let why = match (v.causality, v.variability) {
@@ -328,12 +338,11 @@ impl<M: Model> Instance<M> {
         // Everything is checked before anything is written: a refused call changes no value.
         // The common case, every value acceptable, is one pass of plain comparisons; only a
         // refused call goes through the checks below, which say why.
-        let fsm = self.fsm;
         let mut parameter = false;
         let acceptable = vrs.iter().enumerate().all(|(i, &vr)| {
             M::DESCRIPTION.variable(vr).is_some_and(|v| {
                 parameter |= v.causality == Causality::Parameter;
-                v.var_type == ty && settable_in(v, fsm) && (ty == VarType::Boolean || in_range(v, value(i)))
+                v.var_type == ty && self.settable(v) && (ty == VarType::Boolean || in_range(v, value(i)))
             })
         });
         if acceptable {
