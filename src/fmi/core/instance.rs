@@ -293,7 +293,6 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// May this variable be set now?
     /// May `v` be set now? [`settable_in`]'s rules, and in Model Exchange a continuous-time state
     /// in continuous-time mode (FMI 2.0.5 section 3.2.3 footnote 5; FMI 3.0.2 section 3.2.1) and,
     /// in FMI 3.0, in event mode (section 2.3.5): the same as fmiSetContinuousStates of that one.
@@ -662,13 +661,6 @@ impl<M: Model> Instance<M> {
             unsafe { **slot = snap };
         }
         Status::Ok
-    }
-
-    // ---- status -----------------------------------------------------------------------------
-
-    /// fmi2Get*Status: allowed now?
-    pub fn check_status(&mut self, op: Op) -> bool {
-        self.check(op)
     }
 }
 

@@ -234,7 +234,7 @@ macro_rules! status_getter {
         /// FMI 2.0 pointer rules.
         pub unsafe fn $name<M: Model>(c: fmi2Component, $kind: fmi2StatusKind, value: *mut $t) -> fmi2Status {
             guarded::<M>(c, $func, |$inst| {
-                if !$inst.check_status(Op::$op) {
+                if !$inst.check(Op::$op) {
                     return Status::Error;
                 }
                 let Some(value) = value.as_mut() else {
