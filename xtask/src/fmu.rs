@@ -144,7 +144,6 @@ pub fn dist_for(targets: &[Target]) -> Result<PathBuf, String> {
         for (fmi, dir, md) in [(Fmi::V2, &out, &xml), (Fmi::V3, &out3, &xml3)] {
             let fmu = dir.join(format!("{model}.fmu"));
             pack(&fmu, fmi, model, md, &html, &binaries)?;
-            eprintln!("xtask: wrote {}", fmu.display());
         }
     }
     crate::ssp::write(&out)?;
@@ -152,7 +151,24 @@ pub fn dist_for(targets: &[Target]) -> Result<PathBuf, String> {
     Ok(out)
 }
 
+/// Writes a zip archive of `entries`, unless the archive at `path` was written from the very same
+/// entries and is unchanged since (a stamp under target/pack-stamps records the entries' digest
+/// and the archive's size): deflating the archives is most of an up-to-date `dist`'s time.
 pub fn write_zip(path: &Path, entries: &[(&str, &[u8])]) -> Result<(), String> {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::hash::DefaultHasher::new();
+    entries.hash(&mut h);
+    let digest = format!("{:016x}", h.finish());
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let parent = path.parent().and_then(Path::file_name).map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let stamp = target_dir().join("pack-stamps").join(format!("{parent}-{name}"));
+    let size = |p: &Path| std::fs::metadata(p).map(|m| m.len()).ok();
+    if let (Some(len), Ok(text)) = (size(path), std::fs::read_to_string(&stamp)) {
+        if text == format!("{digest} {len}") {
+            eprintln!("xtask: {} is up to date", path.display());
+            return Ok(());
+        }
+    }
     let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let opts = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
@@ -161,6 +177,10 @@ pub fn write_zip(path: &Path, entries: &[(&str, &[u8])]) -> Result<(), String> {
         zip.write_all(data).map_err(|e| e.to_string())?;
     }
     zip.finish().map_err(|e| e.to_string())?;
+    let len = size(path).ok_or_else(|| format!("{}: written, and gone", path.display()))?;
+    std::fs::create_dir_all(stamp.parent().expect("a stamp has a folder")).map_err(|e| e.to_string())?;
+    std::fs::write(&stamp, format!("{digest} {len}")).map_err(|e| format!("{}: {e}", stamp.display()))?;
+    eprintln!("xtask: wrote {}", path.display());
     Ok(())
 }
 

@@ -386,7 +386,6 @@ pub fn write(fmu_dir: &Path) -> Result<PathBuf, String> {
             (&format!("resources/{}.fmu", CONTROLLER.1), &ctrl),
         ],
     )?;
-    eprintln!("xtask: wrote {}", path.display());
     Ok(path)
 }
 

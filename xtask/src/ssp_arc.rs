@@ -174,7 +174,6 @@ pub fn write(fmu_dir: &Path) -> Result<PathBuf, String> {
     files.extend(fmus.iter().map(|(n, b)| (n.as_str(), b.as_slice())));
     let path = fmu_dir.join(SSP_NAME);
     write_zip(&path, &files)?;
-    eprintln!("xtask: wrote {}", path.display());
     Ok(path)
 }
 
