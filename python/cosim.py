@@ -152,10 +152,18 @@ class Unit:
             else:
                 self.fmu.setReal([v.valueReference], [float(value)])
 
-    def close(self):
-        self.fmu.terminate()
-        self.fmu.freeInstance()
-        shutil.rmtree(self.dir, ignore_errors=True)
+    def close(self, quiet=False):
+        """fmi2Terminate, then fmi2FreeInstance whatever it said. `quiet` after a failed run: the
+        instance may refuse fmi2Terminate in the state the failure left it (an instance still in
+        initialization, say), and that refusal must not hide the failure."""
+        try:
+            self.fmu.terminate()
+        except Exception:
+            if not quiet:
+                raise
+        finally:
+            self.fmu.freeInstance()
+            shutil.rmtree(self.dir, ignore_errors=True)
 
 
 def closed_loop(plant_fmu, controller_fmu, stop_time=3.0, step=1e-3, plant_start=None,
@@ -206,7 +214,14 @@ def closed_loop(plant_fmu, controller_fmu, stop_time=3.0, step=1e-3, plant_start
             if progress is not None:
                 progress(i + 1, n)
         names = ["time"] + PLANT_RECORD + CONTROLLER_RECORD + CONTROLLER_RECORD_INT
-        return np.rec.fromarrays(rows.T, names=names)
-    finally:
+        records = np.rec.fromarrays(rows.T, names=names)
+    except BaseException:
+        # the run's own error stands; both units are still closed, the plant first
+        plant.close(quiet=True)
+        ctrl.close(quiet=True)
+        raise
+    try:
         plant.close()
+    finally:
         ctrl.close()
+    return records

@@ -6,9 +6,11 @@
 //! - `study`: dist, then the paper's scenario through fmpy for every law and the arc experiment
 //!   (study/arc.py, ArcExperiment.ssp); writes target/study/.
 //! - `bench`: dist, `cargo bench` (benches/fmu.rs), then benches/fmpy_loop.py in the venv.
-//! - `montecarlo`: the Monte Carlo robustness study on Dask (study/montecarlo.py).
+//! - `montecarlo`: the Monte Carlo robustness study (study/montecarlo.py) on the native batch
+//!   master (batch/), or on fmpy; on Dask with --scheduler.
 //! - `hold-bound`: what any law could hold at the end of those runs (study/hold_bound.py).
 
+mod batch;
 mod bench;
 mod cross;
 mod fmi3;
@@ -59,7 +61,8 @@ enum Cmd {
         #[arg(trailing_var_arg = true)]
         bench_args: Vec<String>,
     },
-    /// Monte Carlo robustness study on Dask: target/study/montecarlo.md, montecarlo.csv, plots.
+    /// Monte Carlo robustness study on the native batch master (or fmpy, or a Dask cluster):
+    /// target/study/montecarlo.md, montecarlo.csv, plots.
     Montecarlo(montecarlo::Options),
     /// What any law could hold at the end of the Monte Carlo's runs (a linear-programme bound):
     /// target/study/hold_bound.md, hold_bound.csv.
@@ -173,12 +176,16 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     fuzz::all(&py, &fmus, FUZZ_SECONDS)?;
     let refs = reference::write_all(&target_dir().join("reference"))?;
     crosscheck(&py, &fmus)?;
+    // The native batch master: the Monte Carlo targets run on it, and it is checked against fmpy.
+    let master = batch::build(&py)?;
     let mut cmd = Command::new(&py);
     cmd.current_dir(root())
-        .args(["-m", "pytest", "tests/python", "-q", "-p", "no:cacheprovider"])
+        // --durations: the slowest tests' times in the log, where CI's minutes go
+        .args(["-m", "pytest", "tests/python", "-q", "-p", "no:cacheprovider", "--durations=12"])
         .args(pytest_args)
         .env("FMU_DIR", &fmus)
-        .env("REFERENCE_DIR", &refs);
+        .env("REFERENCE_DIR", &refs)
+        .env("BATCH_MASTER", &master);
     run(&mut cmd)?;
     // Issue 22's targets, benchmark-style figures that pytest -q keeps to itself: the report the
     // run wrote (tests/python/test_targets.py removes the previous one when it is collected)

@@ -138,7 +138,7 @@ pub fn ensure(needs: &[&SystemNeed]) -> Result<(), String> {
 /// What bindgen (in the `fmi` dev-dependency) needs to build: libclang from the venv's `libclang`
 /// wheel, and the C compiler's own include folder for the builtin headers (stddef.h) that the
 /// wheel does not carry.
-fn bindgen_env(py: &Path) -> Result<[(&'static str, String); 2], String> {
+pub fn bindgen_env(py: &Path) -> Result<[(&'static str, String); 2], String> {
     Ok([
         ("LIBCLANG_PATH", libclang_dir(py)?.display().to_string()),
         ("BINDGEN_EXTRA_CLANG_ARGS", format!("-isystem{}", compiler_include()?.display())),
@@ -180,6 +180,12 @@ fn libclang_dir(py: &Path) -> Result<PathBuf, String> {
         return Err(format!("the venv's libclang wheel has no {}", dir.display()));
     }
     Ok(dir)
+}
+
+/// The C compiler's multiarch name (x86_64-linux-gnu on Debian's x86_64): the folder of
+/// /usr/include with the platform's own headers.
+pub fn multiarch() -> Result<String, String> {
+    stdout_of(Command::new("cc").arg("-print-multiarch"))
 }
 
 fn compiler_include() -> Result<PathBuf, String> {
