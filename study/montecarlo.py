@@ -1,13 +1,18 @@
-"""Monte Carlo robustness study of the attitude loop (SphericalRobot + HsmcController) on Dask.
+"""Monte Carlo robustness study of the attitude loop (SphericalRobot + HsmcController).
 
 Samples start and target attitudes (|theta| <= 0.9 rad, any phi, psi), the controller's model
 error (k1, k2 each off by up to +-10 %) and disturbance signals within the paper's bounds
-(Section 6: D1 = 0.2, D2 = 0.1, D3 = 0.3 rad/s2), runs every case as a two-FMU co-simulation in fmpy
-on a dask.distributed cluster (a LocalCluster here unless --scheduler names one), and writes
-montecarlo.md, montecarlo.csv and plots.
+(Section 6: D1 = 0.2, D2 = 0.1, D3 = 0.3 rad/s2), runs every case as a two-FMU co-simulation and
+writes montecarlo.md, montecarlo.csv and plots. The master is the native batch master (batch/,
+python/batch.py; by default, its threads here) or fmpy (python/cosim.py, --master fmpy); both give
+the same trajectories bit for bit, and the figures of a run are computed here, by evaluate(), from
+either master's records.
 
-Each case's FMUs travel with the tasks (scattered once), so a remote cluster needs only the pinned
-Python packages of python/requirements.txt, not this checkout.
+With --scheduler the cases run on a dask.distributed cluster: a task is a chunk of cases through
+the native master, whose binary (built for glibc 2.17) travels with the tasks as the FMUs do
+(scattered once), or a case through fmpy; a remote cluster needs only the pinned Python packages
+of python/requirements.txt, not this checkout. --master fmpy without --scheduler runs on a
+LocalCluster, as the study did before the native master.
 """
 import argparse
 import hashlib
@@ -33,6 +38,8 @@ DEADLINE = 8.0  # s, issue 5 (c)
 #: the plant's state a run keeps at the deadline, as columns at_deadline_<name> (study/hold_bound.py
 #: --arrivals asks what a law could hold from there)
 ARRIVAL = ("phi", "theta", "psi", "p", "q", "r", "alpha", "omega_sleeve")
+#: where cargo xtask builds the native master on x86_64 Linux (xtask/src/batch.rs)
+BUILT_MASTER = ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "batch-master"
 PHASES = ("ORIENT", "MOVE", "ROLL", "HOLD")  # law 2's `mode` output 0..3 (docs/law2.md, section 4)
 MODE_HOLD = 3
 
@@ -65,13 +72,15 @@ def sample_cases(n, seed, band=(0.1, 2.0), amplitudes="bound"):
     return cases
 
 
-def _materialize(data, suffix):
-    """Writes FMU bytes to a per-worker cache file once; returns its path."""
+def _materialize(data, suffix, mode=0o644):
+    """Writes bytes (an FMU, the native master) to a per-worker cache file once, with `mode`;
+    returns its path."""
     h = hashlib.sha256(data).hexdigest()[:16]
     path = pathlib.Path(tempfile.gettempdir()) / f"hsmc-mc-{h}{suffix}"
     if not path.exists():
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_bytes(data)
+        tmp.chmod(mode)
         tmp.replace(path)
     return str(path)
 
@@ -102,14 +111,19 @@ def chatter(t, x):
     return chattering_rate(t, x, floor=1e-9 * max(1.0, float(np.max(np.abs(x)))))
 
 
+def disturbance_terms(case, d_scale=1.0):
+    """The terms (s a_i D_i, f_i, phase_i) of eq. (31)'s d_i = s a_i D_i sin(2 pi f_i t + phase_i),
+    a_i the case's amplitude fraction (1 at the bounds), as both masters take them."""
+    return [(d_scale * case.get(f"d{j + 1}_amp", 1.0) * b, case[f"d{j + 1}_freq"], case[f"d{j + 1}_phase"])
+            for j, b in enumerate(D_BOUNDS)]
+
+
 def disturbance_signal(case, d_scale=1.0):
-    """d(t) = (d1, d2, d3) of eq. (31): d_i = s a_i D_i sin(2 pi f_i t + phase_i), a_i the case's
-    amplitude fraction (1 at the bounds); a case sampled with f_i = 0 has constant biases
-    s a_i D_i sin(phase_i)."""
-    D = [d_scale * case.get(f"d{j + 1}_amp", 1.0) * b for j, b in enumerate(D_BOUNDS)]
-    f = [case[f"d{j + 1}_freq"] for j in range(3)]
-    ph = [case[f"d{j + 1}_phase"] for j in range(3)]
-    return lambda t: [D[j] * math.sin(2 * math.pi * f[j] * t + ph[j]) for j in range(3)]
+    """d(t) = (d1, d2, d3) of eq. (31) (disturbance_terms); a case sampled with f_i = 0 has
+    constant biases s a_i D_i sin(phase_i). The native master computes the same expression in the
+    same order with the C library's sin, as math.sin is, so both feed the plant the same doubles."""
+    terms = disturbance_terms(case, d_scale)
+    return lambda t: [D * math.sin(2 * math.pi * f * t + ph) for D, f, ph in terms]
 
 
 # Controller parameters the study sets itself, from its own options or from the sampled case.
@@ -146,53 +160,100 @@ def parse_settings(items, controller_fmu):
     return settings
 
 
+def starts(case, law, tau1_max, tau2_max, k4_error=0.0, settings=None):
+    """The plant's and the controller's start values for a case, as both masters set them."""
+    plant = {"phi0": case["phi0"], "theta0": case["theta0"], "psi0": case["psi0"]}
+    controller = {"law": law, "tau1_max": tau1_max, "tau2_max": tau2_max,
+                  "k1": K1 * (1 + case["k1_err"]), "k2": K2 * (1 + case["k2_err"]),
+                  "law2_k4": K4 * (1 + k4_error * case["k4_unit"]),
+                  "phi_ref": case["phi_ref"], "theta_ref": case["theta_ref"], "psi_ref": case["psi_ref"],
+                  "phi": case["phi0"], "theta": case["theta0"], "psi": case["psi0"],
+                  **(settings or {})}
+    return plant, controller
+
+
+def evaluate(case, r, d_scale=1.0):
+    """A case's figures from its records `r` (closed_loop's structured array, from either master):
+    the one place the study's metrics are computed."""
+    from metrics import high_frequency_rms
+
+    t = r["time"]
+    err = np.column_stack([wrap(r["phi"] - case["phi_ref"]), r["theta"] - case["theta_ref"],
+                           wrap(r["psi"] - case["psi_ref"])])
+    steps = np.abs([wrap(case["phi_ref"] - case["phi0"]), case["theta_ref"] - case["theta0"],
+                    wrap(case["psi_ref"] - case["psi0"])])
+    finite = bool(np.all(np.isfinite(err)))
+    late = t >= DEADLINE - 1e-9  # law 2's phase from the deadline on (-1 under laws 0 and 1)
+    mode = r["mode"][late]
+    arrival = {f"at_deadline_{k}": float(r[k][late][0]) if len(mode) else math.nan for k in ARRIVAL}
+    return dict(
+        case, disturbance_scale=d_scale,
+        finite=finite,
+        settle=settling_time(t, err, TOL) if finite else math.inf,
+        settle_2pct=settling_time(t, err / np.maximum(steps, 1e-3), 0.02) if finite else math.inf,
+        final_err=float(np.max(np.abs(err[-1]))),
+        peak_tau1=float(np.max(np.abs(r["tau1"]))), peak_tau2=float(np.max(np.abs(r["tau2"]))),
+        chatter_tau1=chatter(t, r["tau1"]), chatter_tau2=chatter(t, r["tau2"]),
+        hf_tau1=high_frequency_rms(t, r["tau1"]), hf_tau2=high_frequency_rms(t, r["tau2"]),
+        max_abs_theta=float(np.max(np.abs(r["theta"]))),
+        mode_at_deadline=float(mode[0]) if len(mode) else math.nan,
+        held_to_end=float(np.all(mode == MODE_HOLD)) if len(mode) else math.nan, **arrival, error="")
+
+
+def refused(case, error, d_scale=1.0):
+    """The figures of a case an FMU refused: a result, not a crash of the study."""
+    return dict(case, disturbance_scale=d_scale, finite=False, settle=math.inf, settle_2pct=math.inf,
+                final_err=math.nan, peak_tau1=math.nan, peak_tau2=math.nan, chatter_tau1=math.nan,
+                chatter_tau2=math.nan, hf_tau1=math.nan, hf_tau2=math.nan, max_abs_theta=math.nan,
+                mode_at_deadline=math.nan, held_to_end=math.nan, **{f"at_deadline_{k}": math.nan for k in ARRIVAL},
+                error=str(error)[:200])
+
+
 def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0,
              settings=None):
+    """One case through fmpy (python/cosim.py), in a Dask worker or here."""
     import cosim  # shipped to the workers with upload_file
-    from metrics import high_frequency_rms
 
     plant = _materialize(plant_bytes, ".SphericalRobot.fmu")
     ctrl = _materialize(ctrl_bytes, ".HsmcController.fmu")
-    disturbance = disturbance_signal(case, d_scale)
-    out = dict(case, disturbance_scale=d_scale)
+    plant_start, controller_start = starts(case, law, tau1_max, tau2_max, k4_error, settings)
     try:
-        r = cosim.closed_loop(
-            plant, ctrl, stop_time=stop_time, step=step,
-            plant_start={"phi0": case["phi0"], "theta0": case["theta0"], "psi0": case["psi0"]},
-            controller_start={"law": law, "tau1_max": tau1_max, "tau2_max": tau2_max,
-                              "k1": K1 * (1 + case["k1_err"]), "k2": K2 * (1 + case["k2_err"]),
-                              "law2_k4": K4 * (1 + k4_error * case["k4_unit"]),
-                              "phi_ref": case["phi_ref"], "theta_ref": case["theta_ref"], "psi_ref": case["psi_ref"],
-                              "phi": case["phi0"], "theta": case["theta0"], "psi": case["psi0"],
-                              **(settings or {})},
-            disturbance=disturbance)
-        t = r["time"]
-        err = np.column_stack([wrap(r["phi"] - case["phi_ref"]), r["theta"] - case["theta_ref"],
-                               wrap(r["psi"] - case["psi_ref"])])
-        steps = np.abs([wrap(case["phi_ref"] - case["phi0"]), case["theta_ref"] - case["theta0"],
-                        wrap(case["psi_ref"] - case["psi0"])])
-        finite = bool(np.all(np.isfinite(err)))
-        late = t >= DEADLINE - 1e-9  # law 2's phase from the deadline on (-1 under laws 0 and 1)
-        mode = r["mode"][late]
-        arrival = {f"at_deadline_{k}": float(r[k][late][0]) if len(mode) else math.nan for k in ARRIVAL}
-        out.update(
-            finite=finite,
-            settle=settling_time(t, err, TOL) if finite else math.inf,
-            settle_2pct=settling_time(t, err / np.maximum(steps, 1e-3), 0.02) if finite else math.inf,
-            final_err=float(np.max(np.abs(err[-1]))),
-            peak_tau1=float(np.max(np.abs(r["tau1"]))), peak_tau2=float(np.max(np.abs(r["tau2"]))),
-            chatter_tau1=chatter(t, r["tau1"]), chatter_tau2=chatter(t, r["tau2"]),
-            hf_tau1=high_frequency_rms(t, r["tau1"]), hf_tau2=high_frequency_rms(t, r["tau2"]),
-            max_abs_theta=float(np.max(np.abs(r["theta"]))),
-            mode_at_deadline=float(mode[0]) if len(mode) else math.nan,
-            held_to_end=float(np.all(mode == MODE_HOLD)) if len(mode) else math.nan, **arrival, error="")
+        r = cosim.closed_loop(plant, ctrl, stop_time=stop_time, step=step, plant_start=plant_start,
+                              controller_start=controller_start, disturbance=disturbance_signal(case, d_scale))
     except Exception as e:  # an FMU refusing a step is a result, not a crash of the study
-        out.update(finite=False, settle=math.inf, settle_2pct=math.inf, final_err=math.nan, peak_tau1=math.nan,
-                   peak_tau2=math.nan, chatter_tau1=math.nan, chatter_tau2=math.nan, hf_tau1=math.nan,
-                   hf_tau2=math.nan, max_abs_theta=math.nan, mode_at_deadline=math.nan, held_to_end=math.nan,
-                   **{f"at_deadline_{k}": math.nan for k in ARRIVAL},
-                   error=str(e)[:200])
-    return out
+        return refused(case, e, d_scale)
+    return evaluate(case, r, d_scale)
+
+
+def native_case(case, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0, settings=None):
+    """A case as the native master takes it (python/batch.py): the same start values and
+    disturbance as run_case gives fmpy."""
+    import batch
+    plant_start, controller_start = starts(case, law, tau1_max, tau2_max, k4_error, settings)
+    return batch.case(stop_time, step, plant_start, controller_start, disturbance_terms(case, d_scale))
+
+
+def run_native(binary, plant, ctrl, cases, params, threads=None, done=None):
+    """`cases` through the native master at `params` (run_case's arguments after the FMUs);
+    returns their figures in the order of `cases`. `done(n)` is called as cases finish."""
+    import batch
+    d_scale = params["d_scale"]
+    jobs = [native_case(c, **params) for c in cases]
+    results = [None] * len(cases)
+    for i, r, header in batch.run(binary, plant, ctrl, jobs, threads):
+        results[i] = refused(cases[i], header["error"], d_scale) if r is None else evaluate(cases[i], r, d_scale)
+        if done is not None:
+            done(1)
+    return results
+
+
+def run_chunk(cases, binary_bytes, plant_bytes, ctrl_bytes, params):
+    """A Dask task: a chunk of cases through the native master, which travels with the task as
+    bytes like the FMUs (built for glibc 2.17, it runs on any Linux worker), one thread per task."""
+    binary = _materialize(binary_bytes, ".batch-master", 0o755)
+    plant = _materialize(plant_bytes, ".SphericalRobot.fmu")
+    ctrl = _materialize(ctrl_bytes, ".HsmcController.fmu")
+    return run_native(binary, plant, ctrl, cases, params, threads=1)
 
 
 _last_bar = [0.0]
@@ -234,16 +295,57 @@ def main(argv=None):
                     help="each d_i's amplitude: its bound (default, the worst case) or uniform within it")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                     help="a controller parameter for every run, e.g. law2_dither_acc=20 (repeatable)")
-    ap.add_argument("--scheduler", default=None, help="address of a running dask scheduler (default: a LocalCluster)")
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="LocalCluster workers")
+    ap.add_argument("--master", choices=("native", "fmpy"), default="native",
+                    help="the co-simulation master: the native batch master (default) or fmpy (python/cosim.py)")
+    ap.add_argument("--batch-master", default=os.environ.get("BATCH_MASTER", str(BUILT_MASTER)),
+                    help=f"the native master's binary (default $BATCH_MASTER, else {BUILT_MASTER.relative_to(ROOT)}, "
+                         "where cargo xtask montecarlo builds it)")
+    ap.add_argument("--scheduler", default=None,
+                    help="address of a running dask scheduler (default: the native master's threads here, or a "
+                         "LocalCluster with --master fmpy)")
+    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
+                    help="the native master's threads, or the LocalCluster's workers with --master fmpy")
     a = ap.parse_args(argv)
     if not 0 <= a.freq_min <= a.freq_max:
         raise SystemExit("montecarlo: need 0 <= --freq-min <= --freq-max")
     a.settings = parse_settings(a.set, a.fmu_dir / "HsmcController.fmu")
-
-    from dask.distributed import Client, LocalCluster, as_completed
+    if a.master == "native" and not (a.batch_master and os.access(a.batch_master, os.X_OK)):
+        raise SystemExit(f"montecarlo: the native master needs --batch-master (or $BATCH_MASTER; cargo xtask "
+                         f"montecarlo builds it), not {a.batch_master!r}; or run --master fmpy")
 
     a.out.mkdir(parents=True, exist_ok=True)
+    cases = sample_cases(a.runs, a.seed, (a.freq_min, a.freq_max), a.amplitudes)
+    params = dict(law=a.law, tau1_max=a.tau1_max, tau2_max=a.tau2_max, stop_time=a.stop_time, step=a.step,
+                  d_scale=a.disturbance_scale, k4_error=a.k4_error, settings=a.settings)
+    plant, ctrl = a.fmu_dir / "SphericalRobot.fmu", a.fmu_dir / "HsmcController.fmu"
+    t0 = time.time()
+    if a.master == "native" and not a.scheduler:
+        # here: the native master's threads, the figures computed in this process as cases finish
+        done = [0]
+
+        def tick(n):
+            done[0] += n
+            bar(done[0], len(cases), t0)
+        results = run_native(a.batch_master, plant, ctrl, cases, params, threads=a.workers, done=tick)
+    else:
+        results = on_dask(a, cases, params, plant, ctrl, t0)
+    sys.stderr.write("\n")
+    wall = time.time() - t0
+    results.sort(key=lambda r: r["case"])
+    write_outputs(a, results, wall)
+
+
+#: cases per Dask task on the native master: big enough that a task's start (the master's
+#: process, the archives unpacked) is small beside its runs, small enough to spread 1000 cases
+CHUNK = 25
+
+
+def on_dask(a, cases, params, plant, ctrl, t0):
+    """The cases on a Dask cluster (a LocalCluster unless --scheduler names one): with the native
+    master a task is a chunk of cases and the master's binary travels with it; with fmpy a task is
+    a case. The FMUs and the binary are scattered once."""
+    from dask.distributed import Client, LocalCluster, as_completed
+
     cluster = None
     if a.scheduler:
         client = Client(a.scheduler)
@@ -251,21 +353,24 @@ def main(argv=None):
         cluster = LocalCluster(n_workers=a.workers, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
     try:
-        client.upload_file(str(ROOT / "python" / "cosim.py"))
-        client.upload_file(str(ROOT / "study" / "metrics.py"))
-        plant_bytes = (a.fmu_dir / "SphericalRobot.fmu").read_bytes()
-        ctrl_bytes = (a.fmu_dir / "HsmcController.fmu").read_bytes()
-        pb, cb = client.scatter([plant_bytes, ctrl_bytes], broadcast=True)
-        cases = sample_cases(a.runs, a.seed, (a.freq_min, a.freq_max), a.amplitudes)
-        t0 = time.time()
-        futures = [client.submit(run_case, c, pb, cb, a.law, a.tau1_max, a.tau2_max, a.stop_time, a.step,
-                                 a.disturbance_scale, a.k4_error, a.settings, pure=False) for c in cases]
-        results = []
-        for i, fut in enumerate(as_completed(futures), 1):
-            results.append(fut.result())
-            bar(i, len(futures), t0)
-        sys.stderr.write("\n")
-        wall = time.time() - t0
+        for module in (ROOT / "python" / "cosim.py", ROOT / "python" / "batch.py", ROOT / "study" / "metrics.py"):
+            client.upload_file(str(module))
+        pb, cb = client.scatter([plant.read_bytes(), ctrl.read_bytes()], broadcast=True)
+        if a.master == "native":
+            [mb] = client.scatter([pathlib.Path(a.batch_master).read_bytes()], broadcast=True)
+            futures = {client.submit(run_chunk, cases[i:i + CHUNK], mb, pb, cb, params, pure=False): min(CHUNK, len(cases) - i)
+                       for i in range(0, len(cases), CHUNK)}
+        else:
+            p = params
+            futures = {client.submit(run_case, c, pb, cb, p["law"], p["tau1_max"], p["tau2_max"], p["stop_time"],
+                                     p["step"], p["d_scale"], p["k4_error"], p["settings"], pure=False): 1 for c in cases}
+        results, done = [], 0
+        for fut in as_completed(futures):
+            r = fut.result()
+            results.extend(r if isinstance(r, list) else [r])
+            done += futures[fut]
+            bar(done, len(cases), t0)
+        return results
     finally:
         if cluster is not None:
             # our own cluster: retire its workers while the scheduler still answers their
@@ -274,8 +379,6 @@ def main(argv=None):
         client.close()
         if cluster is not None:
             cluster.close()
-    results.sort(key=lambda r: r["case"])
-    write_outputs(a, results, wall)
 
 
 def band_rows(columns, edges, ok, label):

@@ -167,12 +167,17 @@ def test_settling_time():
     assert montecarlo.settling_time(t, err, 0.02) == math.inf
 
 
-def test_runs_on_a_cluster_given_by_address(fmu_dir, tmp_path):
+def _study_on_a_cluster(fmu_dir, batch_master, tmp_path, master, monkeypatch):
+    """The study through `master` on a cluster given by address, as a user with one passes it;
+    checks the outputs and returns the CSV's rows."""
     from dask.distributed import LocalCluster
 
+    # native: tasks of two cases each, so that the 4 runs are spread over both workers' tasks
+    monkeypatch.setattr(montecarlo, "CHUNK", 2)
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         montecarlo.main(["--fmu-dir", str(fmu_dir), "--out", str(tmp_path), "--runs", "4", "--law", "1",
-                         "--stop-time", "0.5", "--scheduler", cluster.scheduler_address])
+                         "--stop-time", "0.5", "--scheduler", cluster.scheduler_address, "--master", master,
+                         "--batch-master", batch_master])
     rows = list(csv.DictReader(open(tmp_path / "montecarlo.csv")))
     assert [int(float(r["case"])) for r in rows] == [0, 1, 2, 3]
     for r in rows:
@@ -185,6 +190,17 @@ def test_runs_on_a_cluster_given_by_address(fmu_dir, tmp_path):
     assert "tau1 n/a N.m; tau2 n/a N.m" in text and "nan /" not in text
     assert (tmp_path / "montecarlo_settling.png").stat().st_size > 1000
     assert (tmp_path / "montecarlo_success_map.png").stat().st_size > 1000
+    return rows
+
+
+def test_runs_on_a_cluster_given_by_address_with_the_same_figures_on_both_masters(fmu_dir, batch_master, tmp_path,
+                                                                                  monkeypatch):
+    """The same 4 cases on Dask, a chunk per task through the native master (its binary carried by
+    the tasks) and a case per task through fmpy: every figure in the CSV the same (a refusal's
+    text is each master's own: only whether there was one is compared)."""
+    out = {m: [dict(r, error=bool(r["error"])) for r in _study_on_a_cluster(fmu_dir, batch_master, tmp_path / m, m, monkeypatch)]
+           for m in ("native", "fmpy")}
+    assert out["native"] == out["fmpy"]
 
 
 def test_controller_parameters_are_checked_before_the_cluster_and_reach_every_run(fmu_dir, tmp_path):

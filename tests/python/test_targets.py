@@ -1,4 +1,5 @@
-"""Issue 22's targets for law 2 through the FMUs, as a benchmark: it prints each figure with its
+"""Issue 22's targets for law 2 through the FMUs, on the native batch master (batch/; issue 34:
+tests/python/test_batch_master.py checks it against fmpy bit for bit), as a benchmark: it prints each figure with its
 95 % interval and whether the target is met, and writes target/study/targets.md. It asserts what
 must hold whatever the figures (no NaN, no refused step, the torque limits), and that the figure
 is not significantly below the one measured when the law last changed (docs/law2.md, section 6):
@@ -6,12 +7,10 @@ the upper end of its 95 % interval must reach the lower end of that measurement'
 themselves are printed, not asserted: the floors are the regression check, and they stand above
 the targets since (L20b).
 
-HSMC_TARGET_RUNS sets the runs per figure. The default is the issue's count, 1000 (the first 1000
-cases of docs/law2.md's figures): about 2.5 minutes per figure at 1 ms and half a minute at 10 ms
-on 2 idle cores, which `cargo xtask test` (and CI) spend so that the intervals show the targets
-met; at 300 runs (a quicker check, `HSMC_TARGET_RUNS=300`) (A)'s and (C)'s intervals reach below
-their targets although their shares are above. Fewer runs only widen the interval, so the
-regression check stays sound."""
+HSMC_TARGET_RUNS sets the runs per figure. The default is 4000 (the cases of docs/law2.md's
+4000-run figures), four times the issue's 1000, for intervals half as wide: about 40 s per figure
+at 1 ms and 5 s at 10 ms on 2 idle cores (the 1000 runs through fmpy took 2.5 minutes). Fewer
+runs only widen the interval, so the regression check stays sound at any count."""
 import csv
 import os
 import sys
@@ -23,7 +22,7 @@ from conftest import ROOT
 sys.path.insert(0, str(ROOT / "study"))
 import montecarlo  # noqa: E402
 
-RUNS = int(os.environ.get("HSMC_TARGET_RUNS", "1000"))
+RUNS = int(os.environ.get("HSMC_TARGET_RUNS", "4000"))
 REPORT = ROOT / "target" / "study" / "targets.md"
 REPORT.unlink(missing_ok=True)  # one report per session: the figures of this run only
 # (name, scale, band [Hz], step [s], target, floor): floor = the lower end of the 95 % interval of

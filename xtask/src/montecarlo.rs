@@ -1,6 +1,8 @@
-//! `cargo xtask montecarlo`: the Monte Carlo robustness study (study/montecarlo.py) on Dask.
+//! `cargo xtask montecarlo`: the Monte Carlo robustness study (study/montecarlo.py), on the
+//! native batch master (batch/) by default, on fmpy with `--master fmpy`; on a Dask cluster with
+//! `--scheduler`.
 
-use crate::{fmu, python, target_dir};
+use crate::{batch, fmu, python, target_dir};
 
 #[derive(clap::Args)]
 pub struct Options {
@@ -47,9 +49,14 @@ pub struct Options {
     /// Address of a running Dask scheduler (e.g. tcp://10.0.0.5:8786); default: a LocalCluster.
     #[arg(long)]
     scheduler: Option<String>,
-    /// Workers of the LocalCluster (default: one per core).
+    /// Workers: the native master's threads, or the LocalCluster's processes with --master fmpy
+    /// (default: one per core).
     #[arg(long)]
     workers: Option<u32>,
+    /// The co-simulation master: the native batch master (batch/, the FMUs' own speed) or fmpy
+    /// (python/cosim.py); both give the same numbers bit for bit.
+    #[arg(long, default_value = "native", value_parser = ["native", "fmpy"])]
+    master: String,
 }
 
 pub fn run_study(o: &Options) -> Result<(), String> {
@@ -57,6 +64,10 @@ pub fn run_study(o: &Options) -> Result<(), String> {
     let py = python::venv()?;
     let out = target_dir().join("study");
     let mut cmd = python::script(&py, "study/montecarlo.py", &fmus);
+    cmd.args(["--master", &o.master]);
+    if o.master == "native" {
+        cmd.arg("--batch-master").arg(batch::build(&py)?);
+    }
     cmd.arg("--out")
         .arg(&out)
         .args(["--runs", &o.runs.to_string(), "--seed", &o.seed.to_string(), "--law", &o.law.to_string()])
