@@ -84,8 +84,8 @@ def main():
         print(f"  fmpy              : {rate_p:7.1f} runs/s ({wall_p:.1f} s for {len(sub)}, with the figures)")
         print(f"  native / fmpy     : {rate / rate_p:7.1f} x the runs per second")
     busy = cores * wall
-    print(f"  FMU time / master wall x cores: {100 * fmu / busy:.1f} % (native); the rest is the master, the stream "
-          "and idle cores")
+    print(f"  the whole batch: cores x wall - FMU time = {100 * (busy - fmu) / fmu:.1f} % of the FMU time (the master, "
+          "its start, the archives unpacked, the stream, the Python reader, idle cores at the end)")
 
 
 if __name__ == "__main__":
