@@ -167,6 +167,9 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
         tests.env("WINEPREFIX", prefix).env("WINE", cross::WINE).env("WINEDEBUG", "-all").env("MINGW_CC", cross::MINGW_GCC);
     }
     run(&mut tests)?;
+    // Issue 37: the FFI-facing layer has nothing that panics on a master's input (src/fmi/mod.rs
+    // denies unwrap, expect, panic, unreachable and unchecked indexing; clippy enforces it)
+    run(setup::dev_cargo(&py)?.args(["clippy", "--quiet", "--lib", "-p", "spherical-hsmc"]))?;
     memcheck::memcheck(&py, &fmus)?;
     if let Some(prefix) = &prefix {
         wine::abi_suites(&py, &fmus, prefix)?;

@@ -121,6 +121,7 @@ pub struct Values {
     boolean: Vec<bool>,
 }
 
+#[allow(clippy::indexing_slicing, reason = "a store is sized to its description (Values::new; a restored one passes fits()), and every value reference reaching it is a generated constant of the model or was looked up in the description first")]
 impl Values {
     /// The start values of a model description; variables without one start at zero.
     pub fn from_start(md: &ModelDescription) -> Self {
@@ -171,34 +172,40 @@ impl Values {
     }
 }
 
+#[allow(clippy::indexing_slicing, reason = "typed value references are generated constants of the model whose store this is")]
 impl Index<RealVr> for Values {
     type Output = f64;
     fn index(&self, vr: RealVr) -> &f64 {
         &self.real[vr.0 as usize]
     }
 }
+#[allow(clippy::indexing_slicing, reason = "typed value references are generated constants of the model whose store this is")]
 impl IndexMut<RealVr> for Values {
     fn index_mut(&mut self, vr: RealVr) -> &mut f64 {
         &mut self.real[vr.0 as usize]
     }
 }
+#[allow(clippy::indexing_slicing, reason = "typed value references are generated constants of the model whose store this is")]
 impl Index<IntegerVr> for Values {
     type Output = i32;
     fn index(&self, vr: IntegerVr) -> &i32 {
         &self.integer[vr.0 as usize]
     }
 }
+#[allow(clippy::indexing_slicing, reason = "typed value references are generated constants of the model whose store this is")]
 impl IndexMut<IntegerVr> for Values {
     fn index_mut(&mut self, vr: IntegerVr) -> &mut i32 {
         &mut self.integer[vr.0 as usize]
     }
 }
+#[allow(clippy::indexing_slicing, reason = "typed value references are generated constants of the model whose store this is")]
 impl Index<BooleanVr> for Values {
     type Output = bool;
     fn index(&self, vr: BooleanVr) -> &bool {
         &self.boolean[vr.0 as usize]
     }
 }
+#[allow(clippy::indexing_slicing, reason = "typed value references are generated constants of the model whose store this is")]
 impl IndexMut<BooleanVr> for Values {
     fn index_mut(&mut self, vr: BooleanVr) -> &mut bool {
         &mut self.boolean[vr.0 as usize]

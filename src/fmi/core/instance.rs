@@ -22,7 +22,9 @@ const fn tag(guid: &str, version: Version) -> u64 {
     };
     let mut i = 0;
     while i < b.len() {
-        h ^= b[i] as u64;
+        #[allow(clippy::indexing_slicing, reason = "i < b.len(), and a const fn has no iterators")]
+        let byte = b[i];
+        h ^= byte as u64;
         h = h.wrapping_mul(0x100000001b3);
         i += 1;
     }
@@ -251,7 +253,7 @@ impl<M: Model> Instance<M> {
             // Status::Ok promises usable numbers: a model that evaluated to inf or NaN at finite
             // inputs and parameters (e.g. an overflow) is refused rather than passed on.
             if let Some(&vr) = vrs.iter().find(|&&vr| !self.values.real_at(vr).is_finite()) {
-                let (name, x) = (M::DESCRIPTION.variables[vr as usize].name, self.values.real_at(vr));
+                let (name, x) = (M::DESCRIPTION.variable(vr).map_or("?", |v| v.name), self.values.real_at(vr));
                 return self.fail(format_args!("{f}: {name} = {x} is not finite at these inputs and parameters"));
             }
             for (o, &vr) in out.iter_mut().zip(vrs) {
@@ -376,7 +378,8 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
-        let s = self.prepare_set(Op::SetReal, vrs, VarType::Real, |i| vals[i]);
+        // the ABI passes both with the master's one count; a shorter `vals` reads as NaN, refused
+        let s = self.prepare_set(Op::SetReal, vrs, VarType::Real, |i| vals.get(i).copied().unwrap_or(f64::NAN));
         if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_real_at(vr, x);
@@ -386,7 +389,7 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], vals: &[i32]) -> Status {
-        let s = self.prepare_set(Op::SetInteger, vrs, VarType::Integer, |i| vals[i] as f64);
+        let s = self.prepare_set(Op::SetInteger, vrs, VarType::Integer, |i| vals.get(i).map_or(f64::NAN, |&x| x as f64));
         if s == Status::Ok {
             for (&vr, &x) in vrs.iter().zip(vals) {
                 self.values.set_integer_at(vr, x);
@@ -619,7 +622,7 @@ impl<M: Model> Instance<M> {
         let f = self.name(Op::SerializeFMUState);
         match self.encode(Op::SerializeFMUState, p) {
             Ok(bytes) if bytes.len() <= out.len() => {
-                out[..bytes.len()].copy_from_slice(&bytes);
+                out.iter_mut().zip(&bytes).for_each(|(o, b)| *o = *b);
                 Status::Ok
             }
             Ok(bytes) => self.fail(format_args!(

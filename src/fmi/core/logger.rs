@@ -74,8 +74,11 @@ impl<const N: usize> Write for BoundedText<N> {
                 return Ok(());
             }
             for &b in bytes {
-                self.buf[self.len] = if b == 0 { b'?' } else { b };
-                self.len += 1;
+                // in bounds: len + bytes.len() <= N - 1 was checked above
+                if let Some(slot) = self.buf.get_mut(self.len) {
+                    *slot = if b == 0 { b'?' } else { b };
+                    self.len += 1;
+                }
             }
         }
         Ok(())

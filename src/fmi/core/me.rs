@@ -32,11 +32,6 @@ impl<M: ModelExchange> MeHooks<M> {
 }
 
 impl<M: Model> Instance<M> {
-    fn hooks(&self) -> MeHooks<M> {
-        // An ME instance is only ever made with its hooks (Instance::new).
-        self.me.expect("Model Exchange instance without its hooks")
-    }
-
     /// The array of the master has as many elements as the model has states (or indicators).
     fn check_len(&mut self, func: &str, what: &str, given: usize, want: usize) -> bool {
         if given == want {
@@ -66,7 +61,12 @@ impl<M: Model> Instance<M> {
         if s != Status::Ok {
             return s;
         }
-        match (self.hooks().event_update)(&mut self.model, &mut self.values, &self.log) {
+        // An ME instance is only ever made with its hooks (Instance::new), and check() refuses
+        // this function on a Co-Simulation one; should that ever fail, it is an error, not a panic
+        let Some(hooks) = self.me else {
+            return self.fail(format_args!("{f}: this instance has no Model Exchange functions"));
+        };
+        match (hooks.event_update)(&mut self.model, &mut self.values, &self.log) {
             Ok(u) => {
                 *out = u;
                 Status::Ok
@@ -135,7 +135,7 @@ impl<M: Model> Instance<M> {
         }
         // Checked before anything is written: a refused call changes no state.
         if let Some((k, v)) = x.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-            let name = M::DESCRIPTION.variables[states[k].state as usize].name;
+            let name = states.get(k).and_then(|s| M::DESCRIPTION.variable(s.state)).map_or("?", |v| v.name);
             return self.fail(format_args!("{f}: x[{k}] ({name}) = {v} refused: not a finite number"));
         }
         for (s, &v) in states.iter().zip(x) {
@@ -168,10 +168,10 @@ impl<M: Model> Instance<M> {
     pub fn get_derivatives(&mut self, dx: &mut [f64]) -> Status {
         let s = self.read_states(Op::GetDerivatives, dx, |st| st.derivative);
         if s == Status::Ok {
-            if let Some(k) = dx.iter().position(|v| !v.is_finite()) {
-                let name = M::DESCRIPTION.variables[M::DESCRIPTION.states[k].derivative as usize].name;
+            if let Some((k, x)) = dx.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                let name = M::DESCRIPTION.states.get(k).and_then(|s| M::DESCRIPTION.variable(s.derivative)).map_or("?", |v| v.name);
                 let f = self.name(Op::GetDerivatives);
-                return self.fail(format_args!("{f}: {name} = {} is not finite at these states and inputs", dx[k]));
+                return self.fail(format_args!("{f}: {name} = {x} is not finite at these states and inputs"));
             }
         }
         s
@@ -207,8 +207,8 @@ impl<M: Model> Instance<M> {
         for (o, &vr) in out.iter_mut().zip(vrs) {
             *o = self.values.real_at(vr);
         }
-        if let Some(k) = out.iter().position(|v| !v.is_finite()) {
-            return self.fail(format_args!("{f}: event indicator {k} = {} is not finite", out[k]));
+        if let Some((k, x)) = out.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+            return self.fail(format_args!("{f}: event indicator {k} = {x} is not finite"));
         }
         Status::Ok
     }

@@ -69,23 +69,24 @@ impl<M: Model> Snapshot<M> {
         if buf.len() < HEADER + TRAILER {
             return Err(format!("{} bytes is too short for a serialized state", buf.len()));
         }
-        if &buf[..8] != MAGIC {
+        if buf.get(..8) != Some(MAGIC.as_slice()) {
             return Err("not a serialized state of this FMU family (bad magic)".into());
         }
-        let version = u32::from_le_bytes(buf[8..12].try_into().unwrap());
+        let version = le_u32(buf, 8).ok_or("no format version")?;
         if version != FORMAT_VERSION {
             return Err(format!("serialized state format {version}, this FMU reads {FORMAT_VERSION}"));
         }
-        let n = u32::from_le_bytes(buf[12..16].try_into().unwrap()) as usize;
-        if buf.len() != HEADER + n + TRAILER {
-            return Err(format!("length {} does not match the header ({})", buf.len(), HEADER + n + TRAILER));
+        let n = le_u32(buf, 12).ok_or("no payload length")? as usize;
+        let framed = n.checked_add(HEADER + TRAILER);
+        if framed != Some(buf.len()) {
+            return Err(format!("length {} does not match the header ({HEADER} + {n} + {TRAILER})", buf.len()));
         }
-        let crc = u32::from_le_bytes(buf[HEADER + n..].try_into().unwrap());
-        if crc32fast::hash(&buf[..HEADER + n]) != crc {
+        let (body, trailer) = buf.split_at_checked(HEADER + n).ok_or("no checksum")?;
+        if le_u32(trailer, 0) != Some(crc32fast::hash(body)) {
             return Err("checksum mismatch: the buffer is corrupt".into());
         }
-        let (guid, snap): (String, Snapshot<M>) =
-            postcard::from_bytes(&buf[HEADER..HEADER + n]).map_err(|e| format!("payload: {e}"))?;
+        let payload = body.get(HEADER..).ok_or("no payload")?;
+        let (guid, snap): (String, Snapshot<M>) = postcard::from_bytes(payload).map_err(|e| format!("payload: {e}"))?;
         if guid != M::DESCRIPTION.guid {
             return Err(format!("state of another FMU (GUID {guid})"));
         }
@@ -140,4 +141,10 @@ impl<M: Model> Snapshot<M> {
         }
         Ok(())
     }
+}
+
+/// The little-endian u32 at `at` in `buf`, if the buffer holds one there.
+fn le_u32(buf: &[u8], at: usize) -> Option<u32> {
+    let bytes: [u8; 4] = buf.get(at..at.checked_add(4)?)?.try_into().ok()?;
+    Some(u32::from_le_bytes(bytes))
 }

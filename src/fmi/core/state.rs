@@ -80,6 +80,7 @@ include!(concat!(env!("OUT_DIR"), "/state_tables.rs"));
 
 /// The rule of `op` in `version`.
 #[inline]
+#[allow(clippy::indexing_slicing, reason = "RULES has a row per Version and a cell per Op, both generated from the same tables as the enums")]
 pub fn rule(version: Version, op: Op) -> &'static Rule {
     &RULES[version as usize][op as usize]
 }

@@ -2,6 +2,10 @@
 //! Rust with no dependency, so that both readers share it: `build.rs` (`#[path]`), which
 //! generates the layer's masks from the tables, and `tests/state_tables.rs`, which calls every
 //! function in every state through the C ABI and checks each cell.
+//!
+//! Its indexing is of the document's own rows, checked by their cell counts; it is never called
+//! through the C ABI, so issue 37's lint (src/fmi/mod.rs) leaves it be.
+#![allow(clippy::indexing_slicing, reason = "reads docs/state-tables.md for build.rs and the tests, never input from a master")]
 
 /// One table: an FMI version and interface, its states (the column headers, [`Fsm`] variant
 /// names) and a row per function.
