@@ -117,7 +117,7 @@ pub fn dist() -> Result<PathBuf, String> {
 pub fn dist_for(targets: &[Target]) -> Result<PathBuf, String> {
     let builds: Vec<Build> = targets.iter().map(|t| t.build).collect();
     crate::setup::ensure(&cross::needs(&builds))?;
-    let packages: Vec<&str> = MODELS.iter().map(|(_, package, _)| *package).collect();
+    let packages = packages();
     let mut dirs = Vec::new();
     for t in targets {
         let (mut build, dir) = cross::command(t.build, t.triple, &packages)?;
@@ -127,13 +127,27 @@ pub fn dist_for(targets: &[Target]) -> Result<PathBuf, String> {
         dirs.push(dir);
     }
     let out = target_dir().join("fmu");
+    pack_all(&out, targets, &dirs)?;
+    crate::ssp::write(&out)?;
+    crate::ssp_arc::write(&out)?;
+    Ok(out)
+}
+
+/// The cdylib packages of every model, as cargo names them.
+pub fn packages() -> Vec<&'static str> {
+    MODELS.iter().map(|(_, package, _)| *package).collect()
+}
+
+/// Packs every model into `out` (FMI 2.0) and `out`/fmi3 (FMI 3.0), with the libraries of each of
+/// `targets` from the folder beside it in `dirs`.
+pub fn pack_all(out: &Path, targets: &[Target], dirs: &[PathBuf]) -> Result<(), String> {
     let out3 = out.join("fmi3");
     std::fs::create_dir_all(&out3).map_err(|e| e.to_string())?;
     for (model, _, lib) in MODELS {
         let xml_path = root().join("modelDescription").join(format!("{model}.xml"));
         let xml = std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
         let mut binaries = Vec::new();
-        for (t, dir) in targets.iter().zip(&dirs) {
+        for (t, dir) in targets.iter().zip(dirs) {
             let (prefix, ext) = library_naming(t.os);
             let so = dir.join(format!("{prefix}{lib}.{ext}"));
             let bytes = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
@@ -141,14 +155,12 @@ pub fn dist_for(targets: &[Target]) -> Result<PathBuf, String> {
         }
         let html = documentation(model, &xml)?;
         let xml3 = crate::fmi3::model_description(&xml).map_err(|e| format!("{}: FMI 3.0: {e}", xml_path.display()))?;
-        for (fmi, dir, md) in [(Fmi::V2, &out, &xml), (Fmi::V3, &out3, &xml3)] {
+        for (fmi, dir, md) in [(Fmi::V2, out, &xml), (Fmi::V3, &out3, &xml3)] {
             let fmu = dir.join(format!("{model}.fmu"));
             pack(&fmu, fmi, model, md, &html, &binaries)?;
         }
     }
-    crate::ssp::write(&out)?;
-    crate::ssp_arc::write(&out)?;
-    Ok(out)
+    Ok(())
 }
 
 /// Writes a zip archive of `entries`, unless the archive at `path` was written from the very same
@@ -159,9 +171,9 @@ pub fn write_zip(path: &Path, entries: &[(&str, &[u8])]) -> Result<(), String> {
     let mut h = std::hash::DefaultHasher::new();
     entries.hash(&mut h);
     let digest = format!("{:016x}", h.finish());
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let parent = path.parent().and_then(Path::file_name).map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let stamp = target_dir().join("pack-stamps").join(format!("{parent}-{name}"));
+    // one stamp per archive path (target/fmu/X.fmu and target/asan/fmu/X.fmu are two archives)
+    let key: String = path.to_string_lossy().chars().map(|c| if c.is_ascii_alphanumeric() || c == '.' { c } else { '_' }).collect();
+    let stamp = target_dir().join("pack-stamps").join(key);
     let size = |p: &Path| std::fs::metadata(p).map(|m| m.len()).ok();
     if let (Some(len), Ok(text)) = (size(path), std::fs::read_to_string(&stamp)) {
         if text == format!("{digest} {len}") {

@@ -9,7 +9,10 @@
 //! - `montecarlo`: the Monte Carlo robustness study (study/montecarlo.py) on the native batch
 //!   master (batch/), or on fmpy; on Dask with --scheduler.
 //! - `hold-bound`: what any law could hold at the end of those runs (study/hold_bound.py).
+//! - `fuzz`: the coverage-guided fuzzers for as long as wanted; `asan`: the ABI suites under
+//!   AddressSanitizer (both also bounded parts of `test`).
 
+mod asan;
 mod batch;
 mod bench;
 mod cross;
@@ -74,6 +77,9 @@ enum Cmd {
         #[arg(long, default_value_t = 1800)]
         seconds: u64,
     },
+    /// The ABI suites under AddressSanitizer against instrumented FMU libraries (x86_64 Linux;
+    /// `cargo xtask test` runs them too).
+    Asan,
 }
 
 /// The workspace root (the parent of xtask/).
@@ -112,6 +118,7 @@ fn main() -> ExitCode {
         Cmd::Montecarlo(opts) => montecarlo::run_study(&opts),
         Cmd::HoldBound(opts) => hold_bound::run(&opts),
         Cmd::Fuzz { seconds } => fuzz_only(seconds),
+        Cmd::Asan => python::venv().and_then(|py| asan::abi_suites(&py)),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -171,6 +178,9 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     // denies unwrap, expect, panic, unreachable and unchecked indexing; clippy enforces it)
     run(setup::dev_cargo(&py)?.args(["clippy", "--quiet", "--lib", "-p", "spherical-hsmc"]))?;
     memcheck::memcheck(&py, &fmus)?;
+    if fmu::targets().contains(&fmu::LINUX64) {
+        asan::abi_suites(&py)?;
+    }
     if let Some(prefix) = &prefix {
         wine::abi_suites(&py, &fmus, prefix)?;
     }
