@@ -176,7 +176,9 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     run(&mut tests)?;
     // Issue 37: the FFI-facing layer has nothing that panics on a master's input (src/fmi/mod.rs
     // denies unwrap, expect, panic, unreachable and unchecked indexing; clippy enforces it)
-    run(setup::dev_cargo(&py)?.args(["clippy", "--quiet", "--lib", "-p", "spherical-hsmc"]))?;
+    // (-A clippy::all: only those denials, not the style lints elsewhere, which the source's
+    // own #![deny] overrides for src/fmi)
+    run(setup::dev_cargo(&py)?.args(["clippy", "--quiet", "--lib", "-p", "spherical-hsmc", "--", "-A", "clippy::all"]))?;
     memcheck::memcheck(&py, &fmus)?;
     if fmu::targets().contains(&fmu::LINUX64) {
         asan::abi_suites(&py)?;
