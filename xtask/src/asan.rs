@@ -23,7 +23,9 @@ pub fn abi_suites(py: &Path) -> Result<(), String> {
     let dir = target_dir().join("asan");
     let flags = "-Zsanitizer=address -Clink-arg=-Wl,--export-dynamic";
     let mut build = crate::cargo();
-    build.args(["build", "--quiet", "--release", "--target", TRIPLE]);
+    // the dev profile, as the suites are built: the two builds share every dependency, and the
+    // libraries keep their debug assertions and overflow checks (a panic there fails the suites)
+    build.args(["build", "--quiet", "--target", TRIPLE]);
     for p in fmu::packages() {
         build.args(["-p", p]);
     }
@@ -31,7 +33,7 @@ pub fn abi_suites(py: &Path) -> Result<(), String> {
     let started = std::time::Instant::now();
     run(&mut build)?;
     let fmus = dir.join("fmu");
-    fmu::pack_all(&fmus, &[fmu::LINUX64], &[dir.join(TRIPLE).join("release")])?;
+    fmu::pack_all(&fmus, &[fmu::LINUX64], &[dir.join(TRIPLE).join("debug")])?;
     let mut tests = setup::dev_cargo(py)?;
     tests.args(["test", "--quiet", "--target", TRIPLE]);
     for s in SUITES {
