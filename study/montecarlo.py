@@ -38,8 +38,6 @@ DEADLINE = 8.0  # s, issue 5 (c)
 #: the plant's state a run keeps at the deadline, as columns at_deadline_<name> (study/hold_bound.py
 #: --arrivals asks what a law could hold from there)
 ARRIVAL = ("phi", "theta", "psi", "p", "q", "r", "alpha", "omega_sleeve")
-#: where cargo xtask builds the native master on x86_64 Linux (xtask/src/batch.rs)
-BUILT_MASTER = ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "batch-master"
 PHASES = ("ORIENT", "MOVE", "ROLL", "HOLD")  # law 2's `mode` output 0..3 (docs/law2.md, section 4)
 MODE_HOLD = 3
 
@@ -209,17 +207,24 @@ def refused(case, error, d_scale=1.0):
                 error=str(error)[:200])
 
 
-def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0,
-             settings=None):
-    """One case through fmpy (python/cosim.py), in a Dask worker or here."""
+def fmpy_records(plant, ctrl, case, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0,
+                 settings=None):
+    """A case's records through fmpy (python/cosim.py's closed_loop), from the archives' paths;
+    raises what the FMUs refuse."""
     import cosim  # shipped to the workers with upload_file
 
+    plant_start, controller_start = starts(case, law, tau1_max, tau2_max, k4_error, settings)
+    return cosim.closed_loop(plant, ctrl, stop_time=stop_time, step=step, plant_start=plant_start,
+                             controller_start=controller_start, disturbance=disturbance_signal(case, d_scale))
+
+
+def run_case(case, plant_bytes, ctrl_bytes, law, tau1_max, tau2_max, stop_time, step, d_scale=1.0, k4_error=0.0,
+             settings=None):
+    """One case's figures through fmpy, in a Dask worker or here."""
     plant = _materialize(plant_bytes, ".SphericalRobot.fmu")
     ctrl = _materialize(ctrl_bytes, ".HsmcController.fmu")
-    plant_start, controller_start = starts(case, law, tau1_max, tau2_max, k4_error, settings)
     try:
-        r = cosim.closed_loop(plant, ctrl, stop_time=stop_time, step=step, plant_start=plant_start,
-                              controller_start=controller_start, disturbance=disturbance_signal(case, d_scale))
+        r = fmpy_records(plant, ctrl, case, law, tau1_max, tau2_max, stop_time, step, d_scale, k4_error, settings)
     except Exception as e:  # an FMU refusing a step is a result, not a crash of the study
         return refused(case, e, d_scale)
     return evaluate(case, r, d_scale)
@@ -297,8 +302,9 @@ def main(argv=None):
                     help="a controller parameter for every run, e.g. law2_dither_acc=20 (repeatable)")
     ap.add_argument("--master", choices=("native", "fmpy"), default="native",
                     help="the co-simulation master: the native batch master (default) or fmpy (python/cosim.py)")
-    ap.add_argument("--batch-master", default=os.environ.get("BATCH_MASTER", str(BUILT_MASTER)),
-                    help=f"the native master's binary (default $BATCH_MASTER, else {BUILT_MASTER.relative_to(ROOT)}, "
+    import batch
+    ap.add_argument("--batch-master", default=os.environ.get("BATCH_MASTER", str(ROOT / batch.BUILT)),
+                    help=f"the native master's binary (default $BATCH_MASTER, else {batch.BUILT}, "
                          "where cargo xtask montecarlo builds it)")
     ap.add_argument("--scheduler", default=None,
                     help="address of a running dask scheduler (default: the native master's threads here, or a "
@@ -358,18 +364,15 @@ def on_dask(a, cases, params, plant, ctrl, t0):
         pb, cb = client.scatter([plant.read_bytes(), ctrl.read_bytes()], broadcast=True)
         if a.master == "native":
             [mb] = client.scatter([pathlib.Path(a.batch_master).read_bytes()], broadcast=True)
-            futures = {client.submit(run_chunk, cases[i:i + CHUNK], mb, pb, cb, params, pure=False): min(CHUNK, len(cases) - i)
-                       for i in range(0, len(cases), CHUNK)}
+            futures = [client.submit(run_chunk, cases[i:i + CHUNK], mb, pb, cb, params, pure=False)
+                       for i in range(0, len(cases), CHUNK)]
         else:
-            p = params
-            futures = {client.submit(run_case, c, pb, cb, p["law"], p["tau1_max"], p["tau2_max"], p["stop_time"],
-                                     p["step"], p["d_scale"], p["k4_error"], p["settings"], pure=False): 1 for c in cases}
-        results, done = [], 0
+            futures = [client.submit(run_case, c, pb, cb, pure=False, **params) for c in cases]
+        results = []
         for fut in as_completed(futures):
-            r = fut.result()
+            r = fut.result()  # a chunk's list of figures, or one case's
             results.extend(r if isinstance(r, list) else [r])
-            done += futures[fut]
-            bar(done, len(cases), t0)
+            bar(len(results), len(cases), t0)
         return results
     finally:
         if cluster is not None:

@@ -29,10 +29,8 @@ LAW, TAU1, TAU2 = 2, montecarlo.TAU1_MAX, montecarlo.TAU2_MAX
 def _fmpy(args):
     """One case through fmpy, as study/montecarlo.py's run_case runs it: (records or the error)."""
     plant, ctrl, case, step, scale = args
-    ps, cs = montecarlo.starts(case, LAW, TAU1, TAU2)
     try:
-        return cosim.closed_loop(plant, ctrl, stop_time=montecarlo.STOP_TIME, step=step, plant_start=ps,
-                                 controller_start=cs, disturbance=montecarlo.disturbance_signal(case, scale))
+        return montecarlo.fmpy_records(plant, ctrl, case, LAW, TAU1, TAU2, montecarlo.STOP_TIME, step, scale)
     except Exception as e:  # noqa: BLE001 (a refusal is compared like a result)
         return str(e)
 
