@@ -7,6 +7,7 @@ the disturbance as sinusoids (amplitude, frequency [Hz], phase) per d input, whi
 evaluates as `amplitude * sin(2 pi f t + phase)`, the C library's sin, as study/montecarlo.py's
 disturbance_signal does with math.sin."""
 import json
+import pathlib
 import queue
 import subprocess
 import tempfile
@@ -16,6 +17,9 @@ import numpy as np
 
 import cosim
 
+#: where cargo xtask builds the master on x86_64 Linux (xtask/src/batch.rs), in the repository
+#: (relative: this module also runs from a copy on Dask workers)
+BUILT = pathlib.Path("target", "x86_64-unknown-linux-gnu", "release", "batch-master")
 #: the columns of a record, as closed_loop names them
 NAMES = ["time"] + cosim.PLANT_RECORD + cosim.CONTROLLER_RECORD + cosim.CONTROLLER_RECORD_INT
 #: the plant's inputs the sinusoids feed, in order (closed_loop's d_in)
@@ -94,11 +98,10 @@ def run(binary, plant_fmu, controller_fmu, cases, threads=None):
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-        if reader.is_alive():
-            while reader.is_alive():  # unblock it: the pipe is closed by the kill
-                try:
-                    results.get(timeout=0.1)
-                except queue.Empty:
-                    pass
+        while reader.is_alive():  # unblock it: the pipe is closed by the kill
+            try:
+                results.get(timeout=0.1)
+            except queue.Empty:
+                pass
         proc.stdout.close()
         stderr.close()

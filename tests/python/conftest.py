@@ -51,7 +51,8 @@ def reference_dir():
 def batch_master():
     """The native batch master's binary: BATCH_MASTER (cargo xtask test builds it and sets it),
     by default where cargo xtask builds it on x86_64 Linux."""
-    path = os.environ.get("BATCH_MASTER", str(ROOT / "target" / "x86_64-unknown-linux-gnu" / "release" / "batch-master"))
+    import batch
+    path = os.environ.get("BATCH_MASTER", str(ROOT / batch.BUILT))
     if not os.access(path, os.X_OK):
         pytest.fail(f"BATCH_MASTER={path!r} is not an executable: `cargo xtask test` builds batch-master and sets it")
     return path
