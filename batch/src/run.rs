@@ -91,6 +91,13 @@ struct Refs {
     rec_ci: Vec<u32>,
 }
 
+impl Refs {
+    /// Columns of a record row (Batch::cols).
+    fn cols(&self) -> usize {
+        1 + self.rec_p.len() + self.rec_c.len() + self.rec_ci.len()
+    }
+}
+
 /// The two archives and the wiring, shared by every worker thread.
 pub struct Batch {
     plant: Model,
@@ -143,7 +150,7 @@ impl Batch {
 
     /// Columns of a record row: time, the plant's record, the controller's Real and Integer ones.
     pub fn cols(&self) -> usize {
-        1 + self.refs.rec_p.len() + self.refs.rec_c.len() + self.refs.rec_ci.len()
+        self.refs.cols()
     }
 
     /// Runs case `index` into `rows` (a worker's buffer, reused from case to case; empty if the
@@ -235,7 +242,7 @@ impl Pair {
     fn steps(&mut self, case: &Case, r: &Refs, rows: &mut Vec<f64>, fmu: &mut Duration) -> Result<(), String> {
         let n = case.steps();
         let (np, nc, ni) = (r.rec_p.len(), r.rec_c.len(), r.rec_ci.len());
-        let cols = 1 + np + nc + ni;
+        let cols = r.cols();
         let (k, m) = (r.p2c_in.len(), r.c2p_out.len());
         // every element is written below: a buffer reused from the last case is not cleared
         rows.resize((n + 1) * cols, 0.0);
