@@ -21,26 +21,31 @@ const TRIPLE: &str = "x86_64-unknown-linux-gnu";
 
 pub fn abi_suites(py: &Path) -> Result<(), String> {
     let dir = target_dir().join("asan");
-    let flags = "-Zsanitizer=address -Clink-arg=-Wl,--export-dynamic";
-    let mut build = crate::cargo();
-    // the dev profile, as the suites are built: the two builds share every dependency, and the
-    // libraries keep their debug assertions and overflow checks (a panic there fails the suites)
-    build.args(["build", "--quiet", "--target", TRIPLE]);
+    // cargo, instrumented, for the machine's own triple, into target/asan; the same environment
+    // for both builds, so that they share every dependency
+    let instrumented = |subcommand: &str| -> Result<std::process::Command, String> {
+        let mut cmd = setup::dev_cargo(py)?;
+        cmd.args([subcommand, "--quiet", "--target", TRIPLE])
+            .env("RUSTC_BOOTSTRAP", "1")
+            .env("RUSTFLAGS", "-Zsanitizer=address -Clink-arg=-Wl,--export-dynamic")
+            .env("CARGO_TARGET_DIR", &dir);
+        Ok(cmd)
+    };
+    // the dev profile, as the suites are built: the libraries keep their debug assertions and
+    // overflow checks (a panic there fails the suites)
+    let mut build = instrumented("build")?;
     for p in fmu::packages() {
         build.args(["-p", p]);
     }
-    build.env("RUSTC_BOOTSTRAP", "1").env("RUSTFLAGS", flags).env("CARGO_TARGET_DIR", &dir);
     let started = std::time::Instant::now();
     run(&mut build)?;
     let fmus = dir.join("fmu");
     fmu::pack_all(&fmus, &[fmu::LINUX64], &[dir.join(TRIPLE).join("debug")])?;
-    let mut tests = setup::dev_cargo(py)?;
-    tests.args(["test", "--quiet", "--target", TRIPLE]);
+    let mut tests = instrumented("test")?;
     for s in SUITES {
         tests.args(["--test", s]);
     }
-    tests.env("RUSTC_BOOTSTRAP", "1").env("RUSTFLAGS", flags).env("CARGO_TARGET_DIR", &dir).env("FMU_DIR", &fmus);
-    run(&mut tests)?;
+    run(tests.env("FMU_DIR", &fmus))?;
     eprintln!("xtask: {} C-ABI suites pass under AddressSanitizer ({:.0} s)", SUITES.len(), started.elapsed().as_secs_f64());
     Ok(())
 }
