@@ -24,25 +24,31 @@ pub enum Fmi {
     V3,
 }
 
-/// The binary folder of an archive for a target (`os`, `arch` as Rust's std::env::consts name
-/// them): FMI 2.0's platform names (linux64, win64, ...), FMI 3.0's platform tuples
-/// (x86_64-linux, x86_64-windows, ...).
-pub fn binary_folder(fmi: Fmi, os: &str, arch: &str) -> Result<&'static str, String> {
-    match (fmi, os, arch) {
-        (Fmi::V2, "linux", "x86_64") => Ok("linux64"),
-        (Fmi::V2, "linux", "x86") => Ok("linux32"),
-        (Fmi::V2, "windows", "x86_64") => Ok("win64"),
-        (Fmi::V2, "windows", "x86") => Ok("win32"),
-        (Fmi::V2, "macos", _) => Ok("darwin64"),
-        (Fmi::V3, "linux", "x86_64") => Ok("x86_64-linux"),
-        (Fmi::V3, "linux", "aarch64") => Ok("aarch64-linux"),
-        (Fmi::V3, "linux", "x86") => Ok("x86-linux"),
-        (Fmi::V3, "windows", "x86_64") => Ok("x86_64-windows"),
-        (Fmi::V3, "windows", "x86") => Ok("x86-windows"),
-        (Fmi::V3, "macos", "x86_64") => Ok("x86_64-darwin"),
-        (Fmi::V3, "macos", "aarch64") => Ok("aarch64-darwin"),
-        (fmi, os, arch) => Err(format!("no {fmi:?} platform folder for {os}/{arch}")),
-    }
+/// The binary folder of an archive for a library (`os`, `arch` as Rust's std::env::consts name
+/// them; `arch` "universal" for a macOS universal binary of x86_64 and arm64): FMI 2.0's platform
+/// names (linux64, win64, darwin64), FMI 3.0's platform tuples (x86_64-linux, aarch64-darwin, ...).
+/// None where the version has no folder for it: FMI 2.0 names no aarch64 Linux platform, and FMI
+/// 3.0 has a tuple per architecture and no place for a universal binary. FMI 2.0's one darwin64
+/// folder takes the universal binary where there is one ([`pack`] keeps the first library for a
+/// folder): fmpy on Apple silicon loads darwin64 into an arm64 process, on Intel into an x86_64
+/// one, so a thin library there would fail on one of the two.
+pub fn binary_folder(fmi: Fmi, os: &str, arch: &str) -> Result<Option<&'static str>, String> {
+    Ok(Some(match (fmi, os, arch) {
+        (Fmi::V2, "linux", "x86_64") => "linux64",
+        (Fmi::V2, "linux", "x86") => "linux32",
+        (Fmi::V2, "windows", "x86_64") => "win64",
+        (Fmi::V2, "windows", "x86") => "win32",
+        (Fmi::V2, "macos", "universal" | "x86_64" | "aarch64") => "darwin64",
+        (Fmi::V2, "linux", "aarch64") | (Fmi::V3, "macos", "universal") => return Ok(None),
+        (Fmi::V3, "linux", "x86_64") => "x86_64-linux",
+        (Fmi::V3, "linux", "aarch64") => "aarch64-linux",
+        (Fmi::V3, "linux", "x86") => "x86-linux",
+        (Fmi::V3, "windows", "x86_64") => "x86_64-windows",
+        (Fmi::V3, "windows", "x86") => "x86-windows",
+        (Fmi::V3, "macos", "x86_64") => "x86_64-darwin",
+        (Fmi::V3, "macos", "aarch64") => "aarch64-darwin",
+        (fmi, os, arch) => return Err(format!("no {fmi:?} platform folder for {os}/{arch}")),
+    }))
 }
 
 /// How cargo names a cdylib on `os`: (prefix, extension).
@@ -61,24 +67,30 @@ pub struct Binary {
     pub bytes: Vec<u8>,
 }
 
-/// Writes one archive: the model description, the binaries under the version's folder names,
-/// the documentation.
+/// Writes one archive: the model description, the binaries under the version's folder names (the
+/// first of `binaries` for each folder), the documentation.
 fn pack(path: &Path, fmi: Fmi, model: &str, md: &str, html: &str, binaries: &[Binary]) -> Result<(), String> {
     let mut names = Vec::new();
     for b in binaries {
         let (_, ext) = library_naming(b.os);
-        names.push(format!("binaries/{}/{model}.{ext}", binary_folder(fmi, b.os, b.arch)?));
+        if let Some(folder) = binary_folder(fmi, b.os, b.arch)? {
+            let name = format!("binaries/{folder}/{model}.{ext}");
+            if !names.iter().any(|(n, _)| *n == name) {
+                names.push((name, b));
+            }
+        }
     }
     let mut entries: Vec<(&str, &[u8])> = vec![("modelDescription.xml", md.as_bytes())];
-    entries.extend(names.iter().zip(binaries).map(|(n, b)| (n.as_str(), b.bytes.as_slice())));
+    entries.extend(names.iter().map(|(n, b)| (n.as_str(), b.bytes.as_slice())));
     entries.push(("documentation/index.html", html.as_bytes()));
     write_zip(path, &entries)
 }
 
-/// One platform the FMUs carry binaries for.
+/// One platform build of the FMUs' libraries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Target {
-    /// The Rust target triple.
+    /// The Rust target triple (`universal2-apple-darwin` for macOS: x86_64-apple-darwin and
+    /// aarch64-apple-darwin, merged into one universal binary, xtask/src/cross.rs).
     pub triple: &'static str,
     /// Its OS and architecture as std::env::consts names them ([`binary_folder`] maps them).
     pub os: &'static str,
@@ -89,19 +101,35 @@ pub struct Target {
 
 pub const LINUX64: Target = Target { triple: "x86_64-unknown-linux-gnu", os: "linux", arch: "x86_64", build: Build::Zig };
 pub const WIN64: Target = Target { triple: "x86_64-pc-windows-gnu", os: "windows", arch: "x86_64", build: Build::BuildStd };
+pub const AARCH64_LINUX: Target = Target { triple: "aarch64-unknown-linux-gnu", os: "linux", arch: "aarch64", build: Build::ZigStd };
+pub const DARWIN: Target = Target { triple: cross::UNIVERSAL_MACOS, os: "macos", arch: "universal", build: Build::ZigStd };
 
 impl Target {
-    /// The FMI 2.0 platform folder (linux64, win64, ...), which `--platform` names.
-    pub fn fmi2(&self) -> &'static str {
-        binary_folder(Fmi::V2, self.os, self.arch).unwrap_or(self.triple)
+    /// The platform's name, as `--platform` takes it: its FMI 2.0 folder (linux64, win64,
+    /// darwin64), or its FMI 3.0 tuple where FMI 2.0 has none (aarch64-linux).
+    pub fn name(&self) -> &'static str {
+        let folder = |fmi| binary_folder(fmi, self.os, self.arch).ok().flatten();
+        folder(Fmi::V2).or_else(|| folder(Fmi::V3)).unwrap_or(self.triple)
+    }
+
+    /// The libraries one build leaves, as (architecture, folder): one, or for macOS the
+    /// universal binary and the two thin ones it was merged from.
+    pub fn slices(&self, dir: &Path) -> Vec<(&'static str, PathBuf)> {
+        if *self == DARWIN {
+            let release = |triple: &str| target_dir().join(triple).join("release");
+            let [x86_64, aarch64] = cross::MACOS;
+            vec![("universal", dir.to_path_buf()), ("x86_64", release(x86_64)), ("aarch64", release(aarch64))]
+        } else {
+            vec![(self.arch, dir.to_path_buf())]
+        }
     }
 }
 
-/// The platforms dist builds here: on x86_64 Linux both linux64 (against glibc 2.17) and win64
-/// (cross-built); elsewhere the machine's own platform with plain cargo.
+/// The platforms dist builds here: on x86_64 Linux linux64 (against glibc 2.17) and, cross-built,
+/// win64, aarch64 Linux and macOS; elsewhere the machine's own platform with plain cargo.
 pub fn targets() -> Vec<Target> {
     match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") => vec![LINUX64, WIN64],
+        ("linux", "x86_64") => vec![LINUX64, WIN64, AARCH64_LINUX, DARWIN],
         (os, arch) => vec![Target { triple: "host", os, arch, build: Build::Host }],
     }
 }
@@ -123,7 +151,11 @@ pub fn dist_for(targets: &[Target]) -> Result<PathBuf, String> {
         let (mut build, dir) = cross::command(t.build, t.triple, &packages)?;
         let started = std::time::Instant::now();
         run(&mut build)?;
-        eprintln!("xtask: {} ({}) built in {:.0} s", t.fmi2(), t.triple, started.elapsed().as_secs_f64());
+        if *t == DARWIN {
+            let (prefix, ext) = library_naming(t.os);
+            cross::universal(&MODELS.iter().map(|(_, _, lib)| format!("{prefix}{lib}.{ext}")).collect::<Vec<_>>())?;
+        }
+        eprintln!("xtask: {} ({}) built in {:.0} s", t.name(), t.triple, started.elapsed().as_secs_f64());
         dirs.push(dir);
     }
     let out = target_dir().join("fmu");
@@ -149,9 +181,11 @@ pub fn pack_all(out: &Path, targets: &[Target], dirs: &[PathBuf]) -> Result<(), 
         let mut binaries = Vec::new();
         for (t, dir) in targets.iter().zip(dirs) {
             let (prefix, ext) = library_naming(t.os);
-            let so = dir.join(format!("{prefix}{lib}.{ext}"));
-            let bytes = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
-            binaries.push(Binary { os: t.os, arch: t.arch, bytes });
+            for (arch, dir) in t.slices(dir) {
+                let so = dir.join(format!("{prefix}{lib}.{ext}"));
+                let bytes = std::fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
+                binaries.push(Binary { os: t.os, arch, bytes });
+            }
         }
         let html = documentation(model, &xml)?;
         let xml3 = crate::fmi3::model_description(&xml).map_err(|e| format!("{}: FMI 3.0: {e}", xml_path.display()))?;
