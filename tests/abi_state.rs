@@ -154,7 +154,19 @@ fn serialized_state_continues_bit_identically_in_another_process() {
     let expected: Vec<u64> = l.run(CHILD_STEPS, H).concat();
 
     let exe = std::env::current_exe().unwrap();
-    let out = std::process::Command::new(exe)
+    // Cross-compiled for aarch64 and run under qemu-user, this binary cannot exec itself (qemu
+    // runs only the program it was given): xtask/src/emulated.rs names the emulator to start it
+    // with in ABI_CHILD_RUNNER.
+    let mut runner = std::env::var("ABI_CHILD_RUNNER").unwrap_or_default().split_whitespace().map(str::to_string).collect::<Vec<_>>().into_iter();
+    let mut child = match runner.next() {
+        Some(program) => {
+            let mut cmd = std::process::Command::new(program);
+            cmd.args(runner).arg(&exe);
+            cmd
+        }
+        None => std::process::Command::new(&exe),
+    };
+    let out = child
         .args(["--exact", "child_restores_serialized_state", "--test-threads=1", "--nocapture"])
         .env(CHILD_ENV, dir.path())
         .output()

@@ -13,7 +13,13 @@ use std::ptr::{null, null_mut};
 use std::sync::{Mutex, OnceLock};
 
 pub type Inst = *mut c_void;
-const BINARY: (&str, &str) = if cfg!(windows) { ("x86_64-windows", "dll") } else { ("x86_64-linux", "so") };
+const BINARY: (&str, &str) = if cfg!(windows) {
+    ("x86_64-windows", "dll")
+} else if cfg!(target_arch = "aarch64") {
+    ("aarch64-linux", "so")
+} else {
+    ("x86_64-linux", "so")
+};
 
 /// Every fmi3 function the standard's headers declare (the library must export them all).
 pub const FUNCTIONS: &[&str] = &[

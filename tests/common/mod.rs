@@ -197,9 +197,18 @@ pub struct Fmu {
     _lib: Library,
 }
 
-/// The FMI 2.0 platform folder and library extension the suites load: win64 when they are
-/// cross-compiled for Windows and run under wine (xtask/src/wine.rs), linux64 otherwise.
-const BINARY: (&str, &str) = if cfg!(windows) { ("win64", "dll") } else { ("linux64", "so") };
+/// Where the suites find the library they load, as (archive folder under FMU_DIR, platform
+/// folder, extension): win64 when they are cross-compiled for Windows and run under wine,
+/// aarch64-linux when cross-compiled for aarch64 and run under qemu (xtask/src/emulated.rs),
+/// linux64 otherwise. FMI 2.0 names no aarch64 Linux platform, so there the library comes from
+/// the FMI 3.0 archive: it is the same library, exporting both versions' functions.
+const BINARY: (&str, &str, &str) = if cfg!(windows) {
+    ("", "win64", "dll")
+} else if cfg!(target_arch = "aarch64") {
+    ("fmi3", "aarch64-linux", "so")
+} else {
+    ("", "linux64", "so")
+};
 
 pub fn fmu_dir() -> PathBuf {
     std::env::var_os("FMU_DIR")
@@ -229,8 +238,15 @@ fn load(model: &'static str) -> Fmu {
         .unwrap_or_else(|e| panic!("{}: modelDescription.xml: {e}", path.display()))
         .read_to_string(&mut xml)
         .unwrap();
-    let (platform, ext) = BINARY;
-    let so = archive_entry(&mut zip, &path, &format!("binaries/{platform}/{model}.{ext}"));
+    let (folder, platform, ext) = BINARY;
+    let so = if folder.is_empty() {
+        archive_entry(&mut zip, &path, &format!("binaries/{platform}/{model}.{ext}"))
+    } else {
+        let other = fmu_dir().join(folder).join(format!("{model}.fmu"));
+        let file = std::fs::File::open(&other).unwrap_or_else(|e| panic!("{}: {e}", other.display()));
+        let mut zip = zip::ZipArchive::new(file).unwrap_or_else(|e| panic!("{}: not a zip: {e}", other.display()));
+        archive_entry(&mut zip, &other, &format!("binaries/{platform}/{model}.{ext}"))
+    };
     let dir = tempfile::Builder::new().prefix(&format!("abi-{model}-")).tempdir().expect("temp dir");
     let so_path = dir.path().join(format!("{model}.{ext}"));
     std::fs::write(&so_path, &so).expect("write .so");

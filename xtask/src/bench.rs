@@ -9,7 +9,7 @@ pub fn bench(bench_args: &[String]) -> Result<(), String> {
     setup::ensure(&[&setup::C_COMPILER])?;
     let py = python::venv()?;
     let fmus = fmu::dist()?;
-    run(setup::dev_cargo(&py)?.args(["bench", "--bench", "fmu", "--"]).args(bench_args))?;
+    run(setup::dev_cargo(&py)?.args(["bench", "--bench", "fmu", "--features", "bench", "--"]).args(bench_args))?;
     run(python::script(&py, "benches/fmpy_loop.py", &fmus).arg("--criterion").arg(target_dir().join("criterion")))?;
     let master = batch::build(&py)?;
     run(python::script(&py, "benches/batch_master.py", &fmus).arg("--batch-master").arg(master))

@@ -10,12 +10,13 @@
 //!   master (batch/), or on fmpy; on Dask with --scheduler.
 //! - `hold-bound`: what any law could hold at the end of those runs (study/hold_bound.py).
 //! - `fuzz`: the coverage-guided fuzzers for as long as wanted; `asan`: the ABI suites under
-//!   AddressSanitizer (both also bounded parts of `test`).
+//!   AddressSanitizer; `emulated`: the ABI suites under wine and qemu (all also parts of `test`).
 
 mod asan;
 mod batch;
 mod bench;
 mod cross;
+mod emulated;
 mod fmi3;
 mod fmu;
 mod hold_bound;
@@ -27,7 +28,6 @@ mod reference;
 mod setup;
 mod ssp;
 mod ssp_arc;
-mod wine;
 
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -42,10 +42,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Release build of both FMUs: target/fmu/SphericalRobot.fmu, target/fmu/HsmcController.fmu,
-    /// each with binaries/linux64 (glibc 2.17) and binaries/win64 when built on x86_64 Linux.
+    /// Release build of the FMUs: target/fmu/<Model>.fmu (FMI 2.0) and target/fmu/fmi3/<Model>.fmu,
+    /// built on x86_64 Linux for linux64 (glibc 2.17), win64, aarch64 Linux and macOS (README,
+    /// "Platforms").
     Dist {
-        /// Build only these FMI platform folders (e.g. --platform linux64); default: all.
+        /// Build only these platforms (linux64, win64, aarch64-linux, darwin64); default: all.
         #[arg(long = "platform")]
         platforms: Vec<String>,
     },
@@ -80,6 +81,9 @@ enum Cmd {
     /// The ABI suites under AddressSanitizer against instrumented FMU libraries (x86_64 Linux;
     /// `cargo xtask test` runs them too).
     Asan,
+    /// dist, then the ABI suites cross-compiled and run under wine against the win64 DLLs and
+    /// under qemu against the aarch64 libraries (x86_64 Linux; `cargo xtask test` runs them too).
+    Emulated,
 }
 
 /// The workspace root (the parent of xtask/).
@@ -119,6 +123,7 @@ fn main() -> ExitCode {
         Cmd::HoldBound(opts) => hold_bound::run(&opts),
         Cmd::Fuzz { seconds } => fuzz_only(seconds),
         Cmd::Asan => python::venv().and_then(|py| asan::abi_suites(&py)),
+        Cmd::Emulated => emulated_only(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -131,9 +136,9 @@ fn main() -> ExitCode {
 
 fn dist(platforms: &[String]) -> Result<(), String> {
     let all = fmu::targets();
-    let chosen: Vec<fmu::Target> = all.iter().copied().filter(|t| platforms.is_empty() || platforms.iter().any(|p| p == t.fmi2())).collect();
-    if let Some(p) = platforms.iter().find(|p| !all.iter().any(|t| t.fmi2() == p.as_str())) {
-        let names: Vec<&str> = all.iter().map(|t| t.fmi2()).collect();
+    let chosen: Vec<fmu::Target> = all.iter().copied().filter(|t| platforms.is_empty() || platforms.iter().any(|p| p == t.name())).collect();
+    if let Some(p) = platforms.iter().find(|p| !all.iter().any(|t| t.name() == p.as_str())) {
+        let names: Vec<&str> = all.iter().map(|t| t.name()).collect();
         return Err(format!("no platform {p} here (this machine builds {})", names.join(", ")));
     }
     fmu::dist_for(&chosen).map(|_| ())
@@ -145,15 +150,24 @@ const FUZZ_SECONDS: u64 = 45;
 fn fuzz_only(seconds: u64) -> Result<(), String> {
     setup::ensure(&[&setup::C_COMPILER, &setup::CXX_COMPILER, &setup::PYTHON_VENV])?;
     let py = python::venv()?;
-    let host: Vec<fmu::Target> = fmu::targets().into_iter().filter(|t| t.fmi2() == "linux64").collect();
+    let host: Vec<fmu::Target> = fmu::targets().into_iter().filter(|t| t.name() == "linux64").collect();
     let fmus = fmu::dist_for(&host)?;
     fuzz::all(&py, &fmus, seconds)
+}
+
+fn emulated_only() -> Result<(), String> {
+    setup::ensure(&[&setup::PYTHON_VENV, &cross::RUSTC_WEB, &cross::MINGW, &cross::WINE64, &cross::QEMU_USER, &cross::AARCH64_GCC_NEED])?;
+    let py = python::venv()?;
+    let fmus = fmu::dist()?;
+    emulated::abi_suites(&py, &fmus, &emulated::Emulator::Wine(&cross::wine_prefix()?))?;
+    emulated::abi_suites(&py, &fmus, &emulated::Emulator::Qemu)
 }
 
 fn test(pytest_args: &[String]) -> Result<(), String> {
     // What the machine lacks first, before any long build; then the venv, which also brings
     // libclang for the importer's bindings. On x86_64 Linux the tests also run the win64 DLLs
-    // under wine, from a C master they cross-compile (tests/platforms.rs).
+    // under wine and the aarch64 libraries under qemu, from a C master they cross-compile
+    // (tests/platforms.rs), and check the macOS libraries statically.
     let targets = fmu::targets();
     let builds: Vec<cross::Build> = targets.iter().map(|t| t.build).collect();
     let mut needs = vec![&setup::C_COMPILER, &setup::CXX_COMPILER, &setup::PYTHON_VENV, &setup::VALGRIND];
@@ -162,16 +176,23 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     if windows {
         needs.push(&cross::WINE64);
     }
+    let aarch64 = targets.contains(&fmu::AARCH64_LINUX);
+    if aarch64 {
+        needs.extend([&cross::QEMU_USER, &cross::AARCH64_GCC_NEED]);
+    }
     setup::ensure(&needs)?;
     let py = python::venv()?;
     setup::write_cargo_env(&py)?;
     // The FMUs next: the Rust C-ABI tests load the packed FMUs from FMU_DIR.
     let fmus = fmu::dist_for(&targets)?;
     let mut tests = setup::dev_cargo(&py)?;
-    tests.args(["test", "--workspace", "--all-targets"]).env("FMU_DIR", &fmus);
+    tests.args(["test", "--workspace", "--all-targets", "--features", setup::TEST_FEATURES]).env("FMU_DIR", &fmus);
     let prefix = if windows { Some(cross::wine_prefix()?) } else { None };
     if let Some(prefix) = &prefix {
         tests.env("WINEPREFIX", prefix).env("WINE", cross::WINE).env("WINEDEBUG", "-all").env("MINGW_CC", cross::MINGW_GCC);
+    }
+    if aarch64 {
+        tests.env("QEMU_AARCH64", cross::QEMU_AARCH64).env("AARCH64_SYSROOT", cross::AARCH64_SYSROOT).env("AARCH64_CC", cross::AARCH64_GCC);
     }
     run(&mut tests)?;
     // Issue 37: the FFI-facing layer has nothing that panics on a master's input (src/fmi/mod.rs
@@ -179,16 +200,33 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     // (-A clippy::all: only those denials, not the style lints elsewhere, which the source's
     // own #![deny] overrides for src/fmi)
     run(setup::dev_cargo(&py)?.args(["clippy", "--quiet", "--lib", "-p", "spherical-hsmc", "--", "-A", "clippy::all"]))?;
-    memcheck::memcheck(&py, &fmus)?;
-    if fmu::targets().contains(&fmu::LINUX64) {
-        asan::abi_suites(&py)?;
-    }
-    if let Some(prefix) = &prefix {
-        wine::abi_suites(&py, &fmus, prefix)?;
-    }
-    // Crafted FMU states through a coverage-guided fuzzer, bounded (issue 37; `cargo xtask fuzz`
-    // for a long run).
-    fuzz::all(&py, &fmus, FUZZ_SECONDS)?;
+    // valgrind and the fuzzers each keep one core busy for minutes; the instrumented and the
+    // cross builds of the suites take the other meanwhile (none of them waits on another's cargo
+    // lock: valgrind runs test binaries already built, the fuzzers and ASan build in target
+    // directories of their own).
+    let valgrind_suites = memcheck::test_executables(&py)?;
+    std::thread::scope(|s| {
+        let single_core = s.spawn(|| -> Result<(), String> {
+            memcheck::memcheck(&valgrind_suites, &fmus)?;
+            // Crafted FMU states through a coverage-guided fuzzer, bounded (issue 37; `cargo
+            // xtask fuzz` for a long run).
+            fuzz::all(&py, &fmus, FUZZ_SECONDS)
+        });
+        let builds = (|| -> Result<(), String> {
+            if targets.contains(&fmu::LINUX64) {
+                asan::abi_suites(&py)?;
+            }
+            if let Some(prefix) = &prefix {
+                emulated::abi_suites(&py, &fmus, &emulated::Emulator::Wine(prefix))?;
+            }
+            if aarch64 {
+                emulated::abi_suites(&py, &fmus, &emulated::Emulator::Qemu)?;
+            }
+            Ok(())
+        })();
+        let single_core = single_core.join().unwrap_or_else(|_| Err("the valgrind and fuzzing thread panicked".into()));
+        builds.and(single_core)
+    })?;
     let refs = reference::write_all(&target_dir().join("reference"))?;
     crosscheck(&py, &fmus)?;
     // The native batch master: the Monte Carlo targets run on it, and it is checked against fmpy.

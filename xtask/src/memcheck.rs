@@ -8,9 +8,10 @@ use std::process::{Command, Stdio};
 /// The test binaries that drive the FMUs through the C ABI.
 const SUITES: &[&str] = &["abi_conformance", "abi_state", "abi_fuzz", "abi_me", "abi_fmi3", "state_tables", "replays"];
 
-fn test_executables(py: &Path) -> Result<Vec<PathBuf>, String> {
-    // --workspace as in `cargo xtask test`, so the features unify alike and the binaries are reused.
-    suite_executables(setup::dev_cargo(py)?, &["--workspace"], SUITES)
+pub fn test_executables(py: &Path) -> Result<Vec<PathBuf>, String> {
+    // --workspace and the features as in `cargo xtask test`, so the features unify alike and the
+    // binaries are reused.
+    suite_executables(setup::dev_cargo(py)?, &["--workspace", "--features", setup::TEST_FEATURES], SUITES)
 }
 
 /// Builds the test binaries `suites` with `cargo` (a cargo command with its environment) and
@@ -38,8 +39,10 @@ pub fn suite_executables(mut cmd: Command, options: &[&str], suites: &[&str]) ->
     Ok(exes)
 }
 
-pub fn memcheck(py: &Path, fmu_dir: &Path) -> Result<(), String> {
-    for exe in test_executables(py)? {
+/// Runs the suites `exes` ([`test_executables`]) under valgrind against the FMUs in `fmu_dir`.
+/// No cargo runs here, so another thread may build meanwhile.
+pub fn memcheck(exes: &[PathBuf], fmu_dir: &Path) -> Result<(), String> {
+    for exe in exes {
         let mut cmd = Command::new("valgrind");
         // "possibly lost" is left out: libtest's own main-thread handle shows up as one such
         // block (docs/guarantees.md); definite and indirect leaks and every access error count.
@@ -47,7 +50,7 @@ pub fn memcheck(py: &Path, fmu_dir: &Path) -> Result<(), String> {
         let supp = format!("--suppressions={}", crate::root().join("tests").join("valgrind.supp").display());
         cmd.args(["-q", "--leak-check=full", "--show-leak-kinds=definite,indirect", "--errors-for-leak-kinds=definite,indirect", "--error-exitcode=1"])
             .arg(supp)
-            .arg(&exe)
+            .arg(exe)
             .args(["--test-threads=1", "-q"])
             .env("FMU_DIR", fmu_dir)
             .env("ABI_FUZZ_CASES", "300");

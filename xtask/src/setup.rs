@@ -147,6 +147,10 @@ pub fn bindgen_env(py: &Path) -> Result<[(&'static str, String); 2], String> {
 
 /// `cargo` with [`bindgen_env`]. Every cargo call that builds the tests goes through here, so the
 /// build script sees the same environment each time and is not rerun.
+/// The root package's features of the native test run: the independent importer's test and the
+/// benchmarks (Cargo.toml, [features]).
+pub const TEST_FEATURES: &str = "spherical-hsmc/importer,spherical-hsmc/bench";
+
 pub fn dev_cargo(py: &Path) -> Result<Command, String> {
     let mut cmd = crate::cargo();
     cmd.envs(bindgen_env(py)?);
