@@ -3,11 +3,13 @@ the same XML source as the FMI 2.0 ones): fmpy validates them, the plant runs as
 as Model Exchange, and fmpy's FMI 3.0 API wires both into the Gauss-Seidel loop of python/cosim.py,
 which ends where the FMI 2.0 loop ends."""
 import ctypes
+import platform
+import sys
 import zipfile
 
 import numpy as np
 import pytest
-from fmpy import extract, read_model_description, simulate_fmu
+from fmpy import extract, read_model_description, simulate_fmu, supported_platforms
 from fmpy.validation import validate_fmu
 
 import cosim
@@ -27,9 +29,20 @@ def fmi3_fmu(request, fmi3_dir):
     return request.param, str(fmi3_dir / f"{request.param}.fmu")
 
 
+# What `cargo xtask dist` packs into the FMI 3.0 archives on x86_64 Linux: a library per platform
+# tuple, the same libraries as the FMI 2.0 archives' and the aarch64 Linux one.
+BUILT_TUPLES = {"x86_64-linux", "x86_64-windows", "aarch64-linux", "x86_64-darwin", "aarch64-darwin"}
+
+
 def test_fmi3_validates(fmi3_fmu):
     _, path = fmi3_fmu
     assert validate_fmu(path) == []
+    if sys.platform == "linux" and platform.machine() == "x86_64":
+        folders = {n.split("/")[1] for n in zipfile.ZipFile(path).namelist() if n.startswith("binaries/")}
+        assert folders == BUILT_TUPLES
+        # fmpy names platforms by OS and bitness (darwin64 for both macOS tuples) and has no name
+        # for aarch64 Linux, though its FMI 3.0 loader picks binaries/aarch64-linux there.
+        assert set(supported_platforms(path)) == {"linux64", "win64", "darwin64"}
 
 
 def test_fmi3_archive_layout_and_names(fmi3_fmu, fmu_dir):

@@ -32,8 +32,10 @@ def any_fmu(request, fmu_dir):
     return request.param, str(fmu_dir / f"{request.param}.fmu")
 
 
-# What `cargo xtask dist` packs when it runs on x86_64 Linux: linux64 (glibc 2.17) and win64.
-BUILT_PLATFORMS = {"linux64", "win64"} if sys.platform == "linux" and platform.machine() == "x86_64" else set()
+# What `cargo xtask dist` packs into the FMI 2.0 archives when it runs on x86_64 Linux: linux64
+# (glibc 2.17), win64 and darwin64 (a universal binary); FMI 2.0 names no aarch64 Linux platform.
+ON_X86_64_LINUX = sys.platform == "linux" and platform.machine() == "x86_64"
+BUILT_PLATFORMS = {"linux64", "win64", "darwin64"} if ON_X86_64_LINUX else set()
 
 
 def test_validates(any_fmu):
@@ -62,6 +64,9 @@ def test_archive_layout(any_fmu):
     assert {"modelDescription.xml", f"binaries/linux64/{name}.so", "documentation/index.html"} <= names
     if "win64" in BUILT_PLATFORMS:
         assert f"binaries/win64/{name}.dll" in names
+    if "darwin64" in BUILT_PLATFORMS:
+        assert f"binaries/darwin64/{name}.dylib" in names
+    assert not any(n.startswith("binaries/aarch64") for n in names)
     md = read_model_description(path)
     assert md.coSimulation.modelIdentifier == name
     assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate

@@ -87,8 +87,9 @@ def test_ecos_without_the_parameter_set_runs_law_0_as_the_readme_warns(fmu_dir):
 
 
 def test_cargo_env_gives_bindgen_what_it_needs():
-    """README, "Setting up": after `cargo xtask test`, `. target/cargo-env.sh` lets plain `cargo test`
-    build the importer's bindings: libclang from the venv's wheel, the compiler's builtin headers."""
+    """README, "Setting up": after `cargo xtask test`, `. target/cargo-env.sh` lets `cargo test
+    --features importer` build the importer's bindings: libclang from the venv's wheel, the
+    compiler's builtin headers."""
     target = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
     script = target / "cargo-env.sh"
     assert script.is_file(), "cargo xtask test writes it"
