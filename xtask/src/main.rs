@@ -200,14 +200,28 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
     // (-A clippy::all: only those denials, not the style lints elsewhere, which the source's
     // own #![deny] overrides for src/fmi)
     run(setup::dev_cargo(&py)?.args(["clippy", "--quiet", "--lib", "-p", "spherical-hsmc", "--", "-A", "clippy::all"]))?;
-    // valgrind and the fuzzers each keep one core busy for minutes; the instrumented and the
-    // cross builds of the suites take the other meanwhile (none of them waits on another's cargo
-    // lock: valgrind runs test binaries already built, the fuzzers and ASan build in target
-    // directories of their own).
+    let refs = reference::write_all(&target_dir().join("reference"))?;
+    crosscheck(&py, &fmus)?;
+    // The native batch master: the Monte Carlo targets run on it, and it is checked against fmpy.
+    let master = batch::build(&py)?;
+    let mut pytest = Command::new(&py);
+    pytest
+        .current_dir(root())
+        // --durations: the slowest tests' times in the log, where CI's minutes go
+        .args(["-m", "pytest", "tests/python", "-q", "-p", "no:cacheprovider", "--durations=12"])
+        .args(pytest_args)
+        .env("FMU_DIR", &fmus)
+        .env("REFERENCE_DIR", &refs)
+        .env("BATCH_MASTER", &master);
+    // valgrind, the fuzzers and the fmpy round trips mostly keep one core busy, for minutes each;
+    // the instrumented and the cross builds of the suites take the other meanwhile. None waits
+    // on another's cargo lock: valgrind runs test binaries already built, the fuzzers and ASan
+    // build in target directories of their own, pytest runs no cargo.
     let valgrind_suites = memcheck::test_executables(&py)?;
     std::thread::scope(|s| {
         let single_core = s.spawn(|| -> Result<(), String> {
             memcheck::memcheck(&valgrind_suites, &fmus)?;
+            run(&mut pytest)?;
             // Crafted FMU states through a coverage-guided fuzzer, bounded (issue 37; `cargo
             // xtask fuzz` for a long run).
             fuzz::all(&py, &fmus, FUZZ_SECONDS)
@@ -224,22 +238,9 @@ fn test(pytest_args: &[String]) -> Result<(), String> {
             }
             Ok(())
         })();
-        let single_core = single_core.join().unwrap_or_else(|_| Err("the valgrind and fuzzing thread panicked".into()));
+        let single_core = single_core.join().unwrap_or_else(|_| Err("the valgrind, pytest and fuzzing thread panicked".into()));
         builds.and(single_core)
     })?;
-    let refs = reference::write_all(&target_dir().join("reference"))?;
-    crosscheck(&py, &fmus)?;
-    // The native batch master: the Monte Carlo targets run on it, and it is checked against fmpy.
-    let master = batch::build(&py)?;
-    let mut cmd = Command::new(&py);
-    cmd.current_dir(root())
-        // --durations: the slowest tests' times in the log, where CI's minutes go
-        .args(["-m", "pytest", "tests/python", "-q", "-p", "no:cacheprovider", "--durations=12"])
-        .args(pytest_args)
-        .env("FMU_DIR", &fmus)
-        .env("REFERENCE_DIR", &refs)
-        .env("BATCH_MASTER", &master);
-    run(&mut cmd)?;
     // Issue 22's targets, benchmark-style figures that pytest -q keeps to itself: the report the
     // run wrote (tests/python/test_targets.py removes the previous one when it is collected)
     let report = root().join("target").join("study").join("targets.md");
