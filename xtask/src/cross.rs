@@ -206,6 +206,18 @@ pub fn command(build: Build, triple: &str, packages: &[&str]) -> Result<(Command
             cmd.current_dir(crate::root()).env("CARGO_ZIGBUILD_ZIG_PATH", zig()?).args(["zigbuild", "--release"]);
             if triple == UNIVERSAL_MACOS {
                 cmd.args(["--target", MACOS[0], "--target", MACOS[1]]);
+                // For Apple targets rustc strips with rust-objcopy, which Debian's rustc does not
+                // ship; a std built from source has no debuginfo to strip.
+                cmd.env("CARGO_PROFILE_RELEASE_STRIP", "none").env("MACOSX_DEPLOYMENT_TARGET", MACOS_MIN);
+                // zig's Mach-O linker ignores the -exported_symbols_list rustc hands it (zig
+                // 0.16 and 0.17 measured), so a macOS dylib would export every Rust symbol of
+                // std and the crates: hidden visibility by default leaves only the #[no_mangle]
+                // FMI functions exported. And the libc crate links libiconv for std, which
+                // nothing here calls: -dead_strip_dylibs leaves libSystem the only library
+                // loaded. tests/platforms.rs checks both.
+                for arch in ["X86_64", "AARCH64"] {
+                    cmd.env(format!("CARGO_TARGET_{arch}_APPLE_DARWIN_RUSTFLAGS"), "-Zdefault-visibility=hidden -Clink-arg=-Wl,-dead_strip_dylibs");
+                }
             } else if triple.contains("-linux-gnu") {
                 // cargo-zigbuild reads the glibc version to link against from the triple's suffix
                 cmd.args(["--target", &format!("{triple}.{GLIBC}")]);
@@ -216,20 +228,7 @@ pub fn command(build: Build, triple: &str, packages: &[&str]) -> Result<(Command
                 cmd.env("RUSTC", DEBIAN_RUSTC)
                     // -Z build-std is unstable; Debian's rustc is a stable release built from source.
                     .env("RUSTC_BOOTSTRAP", "1")
-                    // For Apple targets rustc strips with rust-objcopy, which Debian's rustc does
-                    // not ship; a std built from source has no debuginfo to strip.
-                    .env("CARGO_PROFILE_RELEASE_STRIP", "none")
-                    .env("MACOSX_DEPLOYMENT_TARGET", MACOS_MIN)
                     .args(["-Z", "build-std=std,panic_abort"]);
-                // zig's Mach-O linker ignores the -exported_symbols_list rustc hands it (zig
-                // 0.16 and 0.17 measured), so a macOS dylib would export every Rust symbol of
-                // std and the crates: hidden visibility by default leaves only the #[no_mangle]
-                // FMI functions exported. And the libc crate links libiconv for std, which
-                // nothing here calls: -dead_strip_dylibs leaves libSystem the only library
-                // loaded. tests/platforms.rs checks both.
-                for arch in ["X86_64", "AARCH64"] {
-                    cmd.env(format!("CARGO_TARGET_{arch}_APPLE_DARWIN_RUSTFLAGS"), "-Zdefault-visibility=hidden -Clink-arg=-Wl,-dead_strip_dylibs");
-                }
             }
             (cmd, target_dir().join(triple).join("release"))
         }
