@@ -67,10 +67,11 @@ pub struct Binary {
     pub bytes: Vec<u8>,
 }
 
-/// Writes one archive: the model description, the binaries under the version's folder names (the
-/// first of `binaries` for each folder), the documentation.
-fn pack(path: &Path, fmi: Fmi, model: &str, md: &str, html: &str, binaries: &[Binary]) -> Result<(), String> {
-    let mut names = Vec::new();
+/// The archive entries of `binaries` for an FMI `fmi` archive of `model`: each library under its
+/// folder, the first one for a folder where several map to it, none where the version has no
+/// folder for it.
+fn binary_entries<'a>(fmi: Fmi, model: &str, binaries: &'a [Binary]) -> Result<Vec<(String, &'a Binary)>, String> {
+    let mut names: Vec<(String, &Binary)> = Vec::new();
     for b in binaries {
         let (_, ext) = library_naming(b.os);
         if let Some(folder) = binary_folder(fmi, b.os, b.arch)? {
@@ -80,6 +81,13 @@ fn pack(path: &Path, fmi: Fmi, model: &str, md: &str, html: &str, binaries: &[Bi
             }
         }
     }
+    Ok(names)
+}
+
+/// Writes one archive: the model description, the binaries under the version's folder names (the
+/// first of `binaries` for each folder), the documentation.
+fn pack(path: &Path, fmi: Fmi, model: &str, md: &str, html: &str, binaries: &[Binary]) -> Result<(), String> {
+    let names = binary_entries(fmi, model, binaries)?;
     let mut entries: Vec<(&str, &[u8])> = vec![("modelDescription.xml", md.as_bytes())];
     entries.extend(names.iter().map(|(n, b)| (n.as_str(), b.bytes.as_slice())));
     entries.push(("documentation/index.html", html.as_bytes()));
@@ -267,4 +275,52 @@ pub fn documentation(model: &str, xml: &str) -> Result<String, String> {
          {rows}</table>\n</body></html>\n",
         esc(description)
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What the x86_64 Linux dist packs: the libraries of [`targets`] in the order
+    /// [`Target::slices`] gives them.
+    fn built() -> Vec<Binary> {
+        let lib = |os, arch, byte| Binary { os, arch, bytes: vec![byte] };
+        vec![lib("linux", "x86_64", 1), lib("windows", "x86_64", 2), lib("linux", "aarch64", 3), lib("macos", "universal", 4), lib("macos", "x86_64", 5), lib("macos", "aarch64", 6)]
+    }
+
+    fn entries(fmi: Fmi) -> Vec<(String, u8)> {
+        let binaries = built();
+        binary_entries(fmi, "M", &binaries).unwrap().into_iter().map(|(n, b)| (n, b.bytes[0])).collect()
+    }
+
+    #[test]
+    fn fmi2_archives_carry_the_universal_macos_binary_and_no_aarch64_linux() {
+        let want = [("binaries/linux64/M.so", 1), ("binaries/win64/M.dll", 2), ("binaries/darwin64/M.dylib", 4)];
+        assert_eq!(entries(Fmi::V2), want.map(|(n, b)| (n.to_string(), b)));
+    }
+
+    #[test]
+    fn fmi3_archives_carry_a_library_per_tuple_and_no_universal_binary() {
+        let want = [
+            ("binaries/x86_64-linux/M.so", 1),
+            ("binaries/x86_64-windows/M.dll", 2),
+            ("binaries/aarch64-linux/M.so", 3),
+            ("binaries/x86_64-darwin/M.dylib", 5),
+            ("binaries/aarch64-darwin/M.dylib", 6),
+        ];
+        assert_eq!(entries(Fmi::V3), want.map(|(n, b)| (n.to_string(), b)));
+    }
+
+    #[test]
+    fn a_native_macos_build_fills_darwin64_with_its_thin_library() {
+        let binaries = [Binary { os: "macos", arch: "aarch64", bytes: vec![7] }];
+        let names: Vec<String> = binary_entries(Fmi::V2, "M", &binaries).unwrap().into_iter().map(|(n, _)| n).collect();
+        assert_eq!(names, ["binaries/darwin64/M.dylib"]);
+    }
+
+    #[test]
+    fn platform_names_are_the_fmi2_folder_or_else_the_fmi3_tuple() {
+        let names: Vec<&str> = [LINUX64, WIN64, AARCH64_LINUX, DARWIN].iter().map(Target::name).collect();
+        assert_eq!(names, ["linux64", "win64", "aarch64-linux", "darwin64"]);
+    }
 }
