@@ -239,14 +239,10 @@ fn load(model: &'static str) -> Fmu {
         .read_to_string(&mut xml)
         .unwrap();
     let (folder, platform, ext) = BINARY;
-    let so = if folder.is_empty() {
-        archive_entry(&mut zip, &path, &format!("binaries/{platform}/{model}.{ext}"))
-    } else {
-        let other = fmu_dir().join(folder).join(format!("{model}.fmu"));
-        let file = std::fs::File::open(&other).unwrap_or_else(|e| panic!("{}: {e}", other.display()));
-        let mut zip = zip::ZipArchive::new(file).unwrap_or_else(|e| panic!("{}: not a zip: {e}", other.display()));
-        archive_entry(&mut zip, &other, &format!("binaries/{platform}/{model}.{ext}"))
-    };
+    let lib_archive = fmu_dir().join(folder).join(format!("{model}.fmu"));
+    let file = std::fs::File::open(&lib_archive).unwrap_or_else(|e| panic!("{}: {e}", lib_archive.display()));
+    let mut lib_zip = zip::ZipArchive::new(file).unwrap_or_else(|e| panic!("{}: not a zip: {e}", lib_archive.display()));
+    let so = archive_entry(&mut lib_zip, &lib_archive, &format!("binaries/{platform}/{model}.{ext}"));
     let dir = tempfile::Builder::new().prefix(&format!("abi-{model}-")).tempdir().expect("temp dir");
     let so_path = dir.path().join(format!("{model}.{ext}"));
     std::fs::write(&so_path, &so).expect("write .so");
