@@ -90,7 +90,7 @@ fn version_of(program: &str) -> Option<(u32, u32)> {
 /// Debian's rustc-web and rust-web-src: rustc 1.85 or later (edition 2024) at /usr/bin/rustc,
 /// and the std sources under its sysroot.
 pub const RUSTC_WEB: SystemNeed = SystemNeed {
-    what: "Debian's current rustc with the std sources (the win64 cross build uses -Z build-std)",
+    what: "Debian's current rustc with the std sources (the win64, aarch64 Linux and macOS cross builds use -Z build-std)",
     debian: &["rustc-web", "rust-web-src"],
     present: || {
         version_of(DEBIAN_RUSTC).is_some_and(|v| v >= (1, 85))
